@@ -1,0 +1,54 @@
+// The closure of the species balance: given the active-layer fraction u = u_alpha
+// and q = 2x/(1-x^2) = x/(vR) (pred2), find phi = phi_alpha and the slope
+// function F = f^a(psi) from final3 (total exchange) and final4 (species alpha).
+// One closure for every scene, specialised by data (MODEL.md section 2).
+#pragma once
+
+namespace drumseg {
+
+// Coefficients of e16 with the percolation screening m_alpha = exp(p u) and the
+// slope amplitude a = A L / d_p (the paper sets a = 1).
+struct Mixture {
+    double g_aa = 1.0, g_ab = 1.0, g_ba = 1.0, g_bb = 1.0;  // amplification gamma^a_ij
+    double c_a = 1.0, c_b = 1.0;                            // capture gamma^c_i
+    double p = 0.0;                                         // percolation
+    double a = 1.0;                                         // slope amplitude
+};
+
+// Throws std::invalid_argument naming the coefficient when one is not a finite
+// positive number (p may be any finite number).
+void validate(const Mixture& m);
+
+struct ClosurePoint {
+    double phi = 0.0;      // phi_alpha at the interface
+    double dphi_du = 0.0;  // d phi / d u at fixed x (Jacobian of the species ODE)
+    double F = 0.0;        // slope function f^a, physical only in (0, 1)
+    bool exists = false;   // false where the closure has no root in [0, 1]
+};
+
+class Closure {
+public:
+    explicit Closure(const Mixture& m);
+
+    const Mixture& mixture() const { return m_; }
+    // S_alpha == S_beta for every u: (A) no longer involves F, phi is explicit in u,
+    // the closure does not depend on x and the profile is symmetric.
+    bool equal_amplification() const { return equal_amplification_; }
+    // Equal amplification and no percolation: pred8 holds with s = c_a / c_b.
+    bool surface_closed_form() const { return equal_amplification_ && m_.p == 0.0; }
+    double surface_ratio() const { return m_.c_a / m_.c_b; }
+
+    // phi, dphi/du and F at (u, q). q = +-infinity gives the limit x -> +-1.
+    ClosurePoint at(double u, double q) const;
+
+    // The limit of u(t) as t -> infinity (x -> 1) from u_start on the deposition
+    // half: the next fixed point of du/dt = u - phi(u, q = inf) in the direction
+    // of motion (fixed points: 0, 1 and the roots of c_b - D(u) - c_a e^{pu}).
+    double wall_limit(double u_start) const;
+
+private:
+    Mixture m_;
+    bool equal_amplification_;
+};
+
+}  // namespace drumseg

@@ -1,0 +1,32 @@
+// The two ways to obtain u(t) on one half of the surface and the deposition-half
+// integrals M1 (loading) and M2 (index): the closed form of the surface scene
+// (pred8, with adaptive Gauss-Kronrod quadrature for M1, M2) and the species ODE
+// (species.hpp, the integrals carried as extra components). Both are reusable
+// across parameter points (one per thread).
+#pragma once
+
+#include <cstddef>
+#include <memory>
+
+#include "drumseg/closure.hpp"
+#include "drumseg/fill.hpp"
+#include "drumseg/methods.hpp"
+#include "drumseg/species.hpp"
+
+namespace drumseg {
+
+class SpeciesPath {
+public:
+    virtual ~SpeciesPath() = default;
+    // u at the n ascending t_sorted on the half `side` from u(0) = u0; M1 and M2
+    // (relative to Phi) when fill is given. See SpeciesIntegrator::integrate.
+    virtual HalfResult half(const Closure& closure, double u0, int side, const double* t_sorted,
+                            double* u_out, std::size_t n, const Fill* fill, double Phi) = 0;
+    // du/dt at (t, u) on the half `side`: u - phi.
+    double slope(const Closure& closure, double t, double u, int side) const;
+};
+
+// Method::closed_form requires closure.surface_closed_form(); the others are ODE steppers.
+std::unique_ptr<SpeciesPath> make_path(Method method, const OdeOptions& options);
+
+}  // namespace drumseg

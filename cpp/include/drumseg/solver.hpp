@@ -1,0 +1,56 @@
+// One parameter point: the species profile, the loading shooting, the metrics and,
+// when a Flow is given, the velocity. Model only what is asked for.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "drumseg/closure.hpp"
+#include "drumseg/methods.hpp"
+#include "drumseg/velocity.hpp"
+
+namespace drumseg {
+
+struct SolveOptions {
+    double rtol = 1e-8;
+    double atol = -1.0;  // < 0: rtol scaled by min(Phi, 1-Phi)
+    Method method = Method::automatic;
+    std::size_t nmax = 200000;
+    double hmin = 1e-14;
+};
+
+// What to compute; a map asks only for what it stores.
+struct Wants {
+    bool index = true;       // index, lacey (and loading_residual with it)
+    bool asymmetry = true;   // only costs work in asymmetric scenes
+    bool phi_wall = true;
+};
+
+struct Metrics {
+    double u0 = 0.0, index = 0.0, lacey = 1.0, phi_core = 0.0, phi_wall = 0.0;
+    double asymmetry = 0.0, loading_residual = 0.0;
+};
+
+struct Solution {
+    std::vector<double> x, u_alpha, phi_alpha, F;
+    std::vector<unsigned char> valid;
+    std::vector<double> v, R;  // empty unless a Flow was given
+    Metrics metrics;
+    std::string method;
+    int status = 0;
+    std::string message;
+    std::size_t nfev = 0;
+};
+
+// Throws std::invalid_argument on bad input (names the parameter and range).
+Solution solve(const Mixture& mixture, double Phi, double fill, const Flow* flow,
+               const std::vector<double>& x, const SolveOptions& options,
+               const Wants& wants = Wants{});
+
+// The method "auto" resolves to (documented in docs/methods.md).
+Method choose_method(const Closure& closure, double Phi, double rtol);
+
+void validate_Phi(double Phi);
+void validate_rtol(double rtol);
+
+}  // namespace drumseg

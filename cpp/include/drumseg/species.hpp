@@ -1,0 +1,60 @@
+// The species balance pred7 in the regular variable t = -ln(1 - x^2):
+// du/dt = u - phi(u, x(t)), integrated outward from x = 0 on one half
+// (MODEL.md section 3), with GSL odeiv2 steppers. Optionally carries the
+// loading and segregation integrals over the deposition half as extra components:
+//   M1 = int_0^inf phi W(x) e^{-t}/2 dt   (loading: = Phi * area_circ / 2)
+//   M2 = int_0^inf (phi - Phi)^2 W(x) e^{-t}/2 dt   (index)
+#pragma once
+
+#include <cstddef>
+#include <memory>
+
+#include "drumseg/closure.hpp"
+#include "drumseg/fill.hpp"
+#include "drumseg/methods.hpp"
+
+namespace drumseg {
+
+struct OdeOptions {
+    Method stepper = Method::rk8pd;
+    double rtol = 1e-8;
+    double atol = 1e-8;
+    std::size_t nmax = 200000;  // step limit per target, so no point can run away
+    double hmin = 1e-14;        // smallest step before giving up
+};
+
+// Past this t, x = 1 in double precision and e^{-t} no longer adds to the integrals.
+constexpr double T_WALL = 40.0;
+
+struct HalfResult {
+    int status = 0;        // 0 ok; see status.hpp for the codes
+    double t_stop = 0.0;   // where the integration ended (T_WALL, or a closure failure)
+    double u_end = 0.0;    // u at t_stop
+    double M1 = 0.0, M2 = 0.0;
+    std::size_t nfev = 0;  // right-hand-side evaluations
+};
+
+// Owns one GSL driver: reuse it across points (one per thread); not thread-safe.
+class SpeciesIntegrator {
+public:
+    explicit SpeciesIntegrator(const OdeOptions& opts);
+    ~SpeciesIntegrator();
+    SpeciesIntegrator(const SpeciesIntegrator&) = delete;
+    SpeciesIntegrator& operator=(const SpeciesIntegrator&) = delete;
+
+    const OdeOptions& options() const { return opts_; }
+
+    // Integrate the half `side` (+1 deposition, -1 erosion) from u(0) = u0 to each
+    // of the n ascending targets t_sorted (writing u there; NaN past a closure
+    // failure) and then on to T_WALL. The integrals are carried when `fill` is
+    // given (deposition half only), relative to composition Phi.
+    HalfResult integrate(const Closure& closure, double u0, int side, const double* t_sorted,
+                         double* u_out, std::size_t n, const Fill* fill, double Phi);
+
+private:
+    struct Impl;
+    OdeOptions opts_;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace drumseg

@@ -1,0 +1,20 @@
+// Outcome codes and their messages (one table, like scipy's OdeResult messages).
+#pragma once
+
+namespace drumseg {
+
+enum Status : int {
+    STATUS_OK = 0,
+    STATUS_CLOSURE_BREAKS = 1,   // model limit: closure has no root in [0,1] on part of a half
+    STATUS_NMAX = -1,            // ODE step limit reached
+    STATUS_HMIN = -2,            // ODE step below hmin
+    STATUS_ODE_FAILED = -3,      // other GSL odeiv2 failure
+    STATUS_SHOOTING_FAILED = -4, // loading-condition root solve did not converge
+    STATUS_QUADRATURE_FAILED = -5,
+    STATUS_VELOCITY_FAILED = -6,
+};
+
+const char* status_message(int status);
+inline bool status_success(int status) { return status >= 0; }
+
+}  // namespace drumseg

@@ -1,0 +1,288 @@
+#include "drumseg/solver.hpp"
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_roots.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+#include "drumseg/fill.hpp"
+#include "drumseg/gsl_errors.hpp"
+#include "drumseg/hermite.hpp"
+#include "drumseg/numerics.hpp"
+#include "drumseg/paths.hpp"
+#include "drumseg/status.hpp"
+
+namespace drumseg {
+
+void validate_Phi(double Phi) {
+    if (!(std::isfinite(Phi) && Phi > 0.0 && Phi < 1.0))
+        throw std::invalid_argument("Phi must be in (0, 1) (mean number fraction of species alpha), got " +
+                                    std::to_string(Phi));
+}
+
+void validate_rtol(double rtol) {
+    if (!(std::isfinite(rtol) && rtol > 0.0 && rtol < 1.0))
+        throw std::invalid_argument("rtol must be in (0, 1), got " + std::to_string(rtol));
+}
+
+Method choose_method(const Closure& closure, double, double) {
+    if (closure.surface_closed_form()) return Method::closed_form;
+    // Stiffness of du/dt = u - phi: its Jacobian 1 - dphi/du over compositions at
+    // x = 0 and at the wall. Beyond ~30 an explicit stepper is limited by stability,
+    // not accuracy (s >> 1, large p), so go implicit (docs/methods.md).
+    double stiffness = 0.0;
+    for (int k = 0; k <= 32; ++k) {
+        const double u = k / 32.0;
+        for (double q : {0.0, 1e6}) {
+            const ClosurePoint c = closure.at(u, q);
+            if (c.exists && std::isfinite(c.dphi_du)) stiffness = std::fmax(stiffness, std::fabs(1.0 - c.dphi_du));
+        }
+    }
+    return stiffness > 30.0 ? Method::msbdf : Method::rk8pd;
+}
+
+namespace {
+
+// The loading condition (MODEL.md section 4) as a function of logit(u0):
+// relative excess of species alpha in the circulating bed.
+struct Shooting {
+    SpeciesPath* path;
+    const Closure* closure;
+    const Fill* fill;
+    double Phi;
+    std::size_t nfev = 0;
+    int status = STATUS_OK;
+};
+
+double loading_excess(double y0, void* params) {
+    auto& s = *static_cast<Shooting*>(params);
+    const HalfResult r = s.path->half(*s.closure, sigmoid(y0), +1, nullptr, nullptr, 0, s.fill, s.Phi);
+    s.nfev += r.nfev;
+    if (!status_success(r.status)) s.status = r.status;
+    return (r.M1 - s.Phi * s.fill->area_circ / 2) / (std::fmin(s.Phi, 1 - s.Phi) * s.fill->area_circ / 2);
+}
+
+// Bracketed Brent solve on y0 = logit(u0), starting around logit(Phi).
+int shoot_u0(Shooting& sh, double rtol, double* u0) {
+    gsl_function F{loading_excess, &sh};
+    const double y_Phi = logit(sh.Phi);
+    double lo = y_Phi - 0.5, hi = y_Phi + 0.5;
+    double flo = loading_excess(lo, &sh), fhi = loading_excess(hi, &sh);
+    for (int k = 0; k < 60 && flo * fhi > 0; ++k) {
+        const double w = hi - lo;
+        if (flo > 0) { hi = lo; fhi = flo; lo -= 2 * w; flo = loading_excess(lo, &sh); }
+        else { lo = hi; flo = fhi; hi += 2 * w; fhi = loading_excess(hi, &sh); }
+    }
+    if (!(flo * fhi <= 0) || !status_success(sh.status)) return STATUS_SHOOTING_FAILED;
+    if (flo == 0) { *u0 = sigmoid(lo); return STATUS_OK; }
+    if (fhi == 0) { *u0 = sigmoid(hi); return STATUS_OK; }
+    gsl_root_fsolver* solver = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+    if (!solver) return STATUS_SHOOTING_FAILED;
+    gsl_root_fsolver_set(solver, &F, lo, hi);
+    int status = GSL_CONTINUE;
+    for (int it = 0; it < 200 && status == GSL_CONTINUE; ++it) {
+        if (gsl_root_fsolver_iterate(solver) != GSL_SUCCESS) break;
+        status = gsl_root_test_interval(gsl_root_fsolver_x_lower(solver), gsl_root_fsolver_x_upper(solver),
+                                        1e-2 * rtol, 0.0);
+    }
+    *u0 = sigmoid(gsl_root_fsolver_root(solver));
+    gsl_root_fsolver_free(solver);
+    if (status != GSL_SUCCESS || !status_success(sh.status)) return STATUS_SHOOTING_FAILED;
+    return STATUS_OK;
+}
+
+// Index order that sorts v ascending.
+std::vector<std::size_t> argsort(const std::vector<double>& v) {
+    std::vector<std::size_t> idx(v.size());
+    std::iota(idx.begin(), idx.end(), 0);
+    std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return v[a] < v[b]; });
+    return idx;
+}
+
+// Evaluate a half at arbitrary (unsorted) t, keeping the caller's order.
+HalfResult half_at(SpeciesPath& path, const Closure& closure, double u0, int side, const std::vector<double>& t,
+                   std::vector<double>& u, const Fill* fill, double Phi) {
+    const auto idx = argsort(t);
+    std::vector<double> ts(t.size()), us(t.size());
+    for (std::size_t k = 0; k < t.size(); ++k) ts[k] = t[idx[k]];
+    const HalfResult r = path.half(closure, u0, side, ts.data(), us.data(), ts.size(), fill, Phi);
+    u.assign(t.size(), 0.0);
+    for (std::size_t k = 0; k < t.size(); ++k) u[idx[k]] = us[k];
+    return r;
+}
+
+double q_of_x(double x) { return 2.0 * x / ((1.0 - std::fabs(x)) * (1.0 + std::fabs(x))); }
+
+// Grid in t shared by both halves for the asymmetry metric.
+std::vector<double> asymmetry_grid() {
+    std::vector<double> t;
+    for (int k = 1; k <= 64; ++k) t.push_back(36.0 * std::pow(k / 64.0, 2));
+    return t;
+}
+
+}  // namespace
+
+Solution solve(const Mixture& mixture, double Phi, double fill_fraction, const Flow* flow,
+               const std::vector<double>& x, const SolveOptions& options, const Wants& wants) {
+    disable_gsl_abort();
+    validate_Phi(Phi);
+    validate_rtol(options.rtol);
+    const Closure closure(mixture);
+    const Fill fill = make_fill(fill_fraction);
+    if (flow) validate(*flow);
+    for (double xi : x)
+        if (!(std::isfinite(xi) && xi > -1.0 && xi < 1.0))
+            throw std::invalid_argument("x must lie in (-1, 1) (position along the free surface), got " +
+                                        std::to_string(xi));
+    if (options.nmax < 1) throw std::invalid_argument("nmax must be >= 1");
+    if (!(options.hmin >= 0.0)) throw std::invalid_argument("hmin must be >= 0");
+
+    const Method method = options.method == Method::automatic ? choose_method(closure, Phi, options.rtol)
+                                                              : options.method;
+    if (method == Method::closed_form && !closure.surface_closed_form())
+        throw std::invalid_argument(
+            "method 'closed-form' needs the surface scene (equal amplification and p = 0); use 'auto' or an "
+            "ODE stepper");
+    OdeOptions ode;
+    ode.stepper = method;
+    ode.rtol = options.rtol;
+    ode.atol = options.atol > 0 ? options.atol : options.rtol * std::fmin(Phi, 1.0 - Phi);
+    ode.nmax = options.nmax;
+    ode.hmin = options.hmin;
+    auto path = make_path(method, ode);
+
+    Solution sol;
+    sol.method = method_name(method);
+    int status = STATUS_OK;
+
+    // u0: exact at half fill in every scene (MODEL.md section 4), else shooting.
+    double u0 = Phi;
+    if (!fill.half()) {
+        Shooting sh{path.get(), &closure, &fill, Phi};
+        status = shoot_u0(sh, options.rtol, &u0);
+        sol.nfev += sh.nfev;
+    }
+
+    // Split requested points by half; symmetric closures serve x < 0 from x > 0.
+    const bool symmetric = closure.equal_amplification();
+    std::vector<double> t_dep, t_ero;
+    std::vector<std::size_t> at_dep, at_ero;
+    for (std::size_t k = 0; k < x.size(); ++k) {
+        const bool dep = x[k] >= 0 || symmetric;
+        (dep ? t_dep : t_ero).push_back(t_of_x(x[k]));
+        (dep ? at_dep : at_ero).push_back(k);
+    }
+    const bool asymmetric_metric = wants.asymmetry && !symmetric;
+    const std::vector<double> t_asym = asymmetric_metric ? asymmetry_grid() : std::vector<double>{};
+    const std::size_t n_dep = t_dep.size(), n_ero = t_ero.size();
+    t_dep.insert(t_dep.end(), t_asym.begin(), t_asym.end());
+    t_ero.insert(t_ero.end(), t_asym.begin(), t_asym.end());
+
+    const bool need_integrals = wants.index || !fill.half();
+    std::vector<double> u_dep, u_ero;
+    const HalfResult dep = half_at(*path, closure, u0, +1, t_dep, u_dep, need_integrals ? &fill : nullptr, Phi);
+    sol.nfev += dep.nfev;
+    if (!status_success(dep.status)) status = dep.status;
+    HalfResult ero;
+    if (!symmetric && !t_ero.empty()) {
+        ero = half_at(*path, closure, u0, -1, t_ero, u_ero, nullptr, Phi);
+        sol.nfev += ero.nfev;
+        if (!status_success(ero.status) && status_success(status)) status = ero.status;
+        else if (ero.status == STATUS_CLOSURE_BREAKS && status == STATUS_OK) status = STATUS_CLOSURE_BREAKS;
+    }
+
+    // Profile at the requested x.
+    const std::size_t n = x.size();
+    sol.x = x;
+    sol.u_alpha.assign(n, NAN);
+    sol.phi_alpha.assign(n, NAN);
+    sol.F.assign(n, NAN);
+    sol.valid.assign(n, 0);
+    auto fill_point = [&](std::size_t k, double u) {
+        if (!std::isfinite(u)) return;
+        const ClosurePoint c = closure.at(u, q_of_x(x[k]));
+        sol.u_alpha[k] = u;
+        if (!c.exists) return;
+        sol.phi_alpha[k] = c.phi;
+        sol.F[k] = c.F;
+        sol.valid[k] = c.F > 0.0 && c.F < 1.0;
+    };
+    for (std::size_t j = 0; j < n_dep; ++j) fill_point(at_dep[j], u_dep[j]);
+    for (std::size_t j = 0; j < n_ero; ++j) fill_point(at_ero[j], u_ero[j]);
+
+    // Metrics (MODEL.md section 7).
+    Metrics& m = sol.metrics;
+    m.u0 = u0;
+    m.phi_core = closure.at(u0, 0.0).phi;
+    if (wants.phi_wall) {
+        const double u_start = symmetric ? u0 : dep.u_end;
+        m.phi_wall = closure.at(closure.wall_limit(u_start), HUGE_VAL).phi;
+    }
+    if (need_integrals && status_success(dep.status)) {
+        // Whole-bed area average, the dead core (at Phi) included: dA = W e^{-t} dt.
+        const double variance = 2.0 * dep.M2 / fill.area_bed;
+        m.index = std::sqrt(std::fmax(0.0, variance / (Phi * (1.0 - Phi))));
+        m.lacey = 1.0 - m.index * m.index;
+        m.loading_residual = dep.M1 / (fill.area_circ / 2) - Phi;
+    } else if (need_integrals) {
+        m.index = m.lacey = m.loading_residual = NAN;
+    }
+    if (asymmetric_metric) {
+        double worst = 0.0;
+        for (std::size_t j = 0; j < t_asym.size(); ++j) {
+            const double up = u_dep[n_dep + j], um = u_ero[n_ero + j];
+            if (!std::isfinite(up) || !std::isfinite(um)) continue;
+            const double q = q_of_t(t_asym[j], +1);
+            const ClosurePoint cp = closure.at(up, q), cm = closure.at(um, -q);
+            if (!cp.exists || !cm.exists) continue;
+            if (!(cp.F > 0 && cp.F < 1 && cm.F > 0 && cm.F < 1)) continue;
+            worst = std::fmax(worst, std::fabs(cp.phi - cm.phi));
+        }
+        m.asymmetry = worst;
+    }
+
+    // Velocity and active-layer content, only when a Flow is given.
+    if (flow) {
+        sol.v.assign(n, NAN);
+        sol.R.assign(n, NAN);
+        if (!flow->composition_dependent()) {
+            const double C = flow->C(0.5);
+            for (std::size_t k = 0; k < n; ++k) sol.v[k] = velocity_closed_form(C, flow->lam, x[k]);
+        } else {
+            // u(x) between solver points: Hermite in t on each half, exact slopes.
+            const int N = 2000;
+            std::vector<double> tg(N + 1);
+            for (int k = 0; k <= N; ++k) tg[k] = T_WALL * k / N;
+            auto build = [&](int side) {
+                std::vector<double> ug, dg(N + 1);
+                const HalfResult r = half_at(*path, closure, u0, side, tg, ug, nullptr, Phi);
+                sol.nfev += r.nfev;
+                for (int k = 0; k <= N; ++k) dg[k] = path->slope(closure, tg[k], ug[k], side);
+                return Hermite(tg, ug, dg);
+            };
+            const Hermite h_dep = build(+1);
+            const Hermite h_ero = symmetric ? h_dep : build(-1);
+            const std::function<double(double)> u_of_x = [&](double xx) {
+                return xx >= 0 ? h_dep(t_of_x(xx)) : h_ero(t_of_x(xx));
+            };
+            const auto idx = argsort(x);
+            std::vector<double> xs(n), vs(n);
+            for (std::size_t k = 0; k < n; ++k) xs[k] = x[idx[k]];
+            const int vs_status = velocity_ode(*flow, u_of_x, xs.data(), vs.data(), n, options.rtol, &sol.nfev);
+            for (std::size_t k = 0; k < n; ++k) sol.v[idx[k]] = vs[k];
+            if (!status_success(vs_status) && status_success(status)) status = vs_status;
+        }
+        for (std::size_t k = 0; k < n; ++k) sol.R[k] = layer_content(sol.v[k], x[k]);
+    }
+
+    sol.status = status;
+    sol.message = status_message(status);
+    return sol;
+}
+
+}  // namespace drumseg

@@ -1,0 +1,21 @@
+#include "drumseg/status.hpp"
+
+namespace drumseg {
+
+const char* status_message(int status) {
+    switch (status) {
+        case STATUS_OK: return "success";
+        case STATUS_CLOSURE_BREAKS:
+            return "the closure has no root in [0, 1] on part of the erosion half (model limit, "
+                   "MODEL.md section 2): NaN there, valid=False";
+        case STATUS_NMAX: return "ODE step limit nmax reached";
+        case STATUS_HMIN: return "ODE step size fell below hmin";
+        case STATUS_ODE_FAILED: return "the ODE integration failed";
+        case STATUS_SHOOTING_FAILED: return "the loading-condition root solve did not converge";
+        case STATUS_QUADRATURE_FAILED: return "the bed quadrature did not reach the tolerance";
+        case STATUS_VELOCITY_FAILED: return "the velocity integration failed";
+        default: return "unknown status";
+    }
+}
+
+}  // namespace drumseg

@@ -1,0 +1,18 @@
+"""drumseg: radial segregation of a binary granular mixture in a rotating drum.
+
+The continuum model of Chakraborty, Nott & Ravi Prakash ("Analysis of radial
+segregation of granular mixtures in a rotating drum"), reduced for computation as in
+docs/model.md. Quick start::
+
+    import drumseg
+    sol = drumseg.solve(drumseg.Mixture.surface(s=10), Phi=0.5)
+    sol.index, sol.phi_core, sol.phi_wall
+"""
+
+from . import _core
+from .scenes import Drum, Flow, Mixture
+from .solution import Solution, default_x, solve
+
+__version__ = _core.__version__
+
+__all__ = ["Mixture", "Drum", "Flow", "Solution", "solve", "default_x", "__version__", "_core"]

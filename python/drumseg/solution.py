@@ -1,0 +1,150 @@
+"""One parameter point: :func:`solve` and its :class:`Solution`."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from . import _core
+from .scenes import Drum, Flow, Mixture
+
+__all__ = ["solve", "Solution", "default_x"]
+
+
+def default_x(n: int = 401) -> np.ndarray:
+    """Points on both halves of the surface, clustered towards the ends x = +-1."""
+    return np.sin(np.linspace(-np.pi / 2, np.pi / 2, n + 2)[1:-1])
+
+
+@dataclass(frozen=True)
+class Solution:
+    """The profile and metrics of one point (MODEL.md sections 1 and 7).
+
+    Profiles are arrays over ``x``; ``u_*`` in the active layer, ``phi_*`` in the
+    passive layer at the interface (the bed composition on the streamline that
+    leaves the surface at +x is ``phi_alpha(+x)``). ``valid`` is True where the
+    slope function F = f^a lies in (0, 1). Where the closure has no root (part of
+    the erosion half in asymmetric scenes) the profile is NaN, valid is False and
+    ``message`` says so.
+    """
+
+    x: np.ndarray
+    u_alpha: np.ndarray
+    phi_alpha: np.ndarray
+    F: np.ndarray
+    valid: np.ndarray
+    v: Optional[np.ndarray]
+    R: Optional[np.ndarray]
+    u0: float
+    index: float
+    lacey: float
+    phi_core: float
+    phi_wall: float
+    asymmetry: float
+    loading_residual: float
+    method: str
+    success: bool
+    status: int
+    message: str
+    nfev: int
+    mixture: Mixture
+    Phi: float
+    drum: Drum
+    flow: Optional[Flow]
+    rtol: float
+
+    @property
+    def u_beta(self) -> np.ndarray:
+        return 1.0 - self.u_alpha
+
+    @property
+    def phi_beta(self) -> np.ndarray:
+        return 1.0 - self.phi_alpha
+
+    @property
+    def psi(self) -> np.ndarray:
+        """Slope psi = ln(F / (1-F)) (e17); NaN outside the validity band."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(self.valid, np.log(self.F) - np.log1p(-self.F), np.nan)
+
+    def metrics(self) -> dict:
+        """The scalar metrics as a dict."""
+        names = ("u0", "index", "lacey", "phi_core", "phi_wall", "asymmetry", "loading_residual")
+        return {k: getattr(self, k) for k in names}
+
+    def __repr__(self) -> str:
+        m = ", ".join(f"{k}={v:.6g}" for k, v in self.metrics().items())
+        return (f"Solution({self.mixture!r}, Phi={self.Phi}, fill={self.drum.fill}, method={self.method!r}, "
+                f"success={self.success}, {m})")
+
+
+def _check_rtol(rtol) -> float:
+    try:
+        r = float(rtol)
+    except (TypeError, ValueError):
+        raise ValueError(f"rtol must be a number in (0, 1), got {rtol!r}") from None
+    if not (math.isfinite(r) and 0 < r < 1):
+        raise ValueError(f"rtol must be in (0, 1), got {r}")
+    return r
+
+
+def _check_Phi(Phi) -> float:
+    try:
+        P = float(Phi)
+    except (TypeError, ValueError):
+        raise ValueError(f"Phi must be a number in (0, 1), got {Phi!r}") from None
+    if not (math.isfinite(P) and 0 < P < 1):
+        raise ValueError(f"Phi must be in (0, 1) (mean number fraction of species alpha), got {P}")
+    return P
+
+
+def solve(mixture: Mixture, Phi: float, drum: Drum = Drum(), flow: Optional[Flow] = None,
+          x=None, rtol: float = 1e-8, method: str = "auto") -> Solution:
+    """Concentration profiles and segregation metrics of one mixture in one drum.
+
+    Parameters
+    ----------
+    mixture : Mixture
+        The scene, e.g. ``Mixture.surface(s=10)``.
+    Phi : float
+        Mean number fraction of species alpha in the charge, in (0, 1).
+    drum : Drum
+        Filled fraction of the cross-section; at fill = 1/2, u0 = Phi exactly.
+    flow : Flow, optional
+        When given, the velocity v(x) and active-layer content R(x) are computed
+        (closed form, or an ODE when theta_r or mu depends on composition).
+    x : array_like, optional
+        Points in (-1, 1) along the free surface (x = -1 upper end). Default:
+        :func:`default_x`.
+    rtol : float
+        Requested accuracy of profiles and metrics, in (0, 1).
+    method : str
+        "auto" (closed form for the surface scene, rk8pd or msbdf otherwise; see
+        docs/methods.md), "closed-form", or an ODE stepper "rk8pd", "rkck", "rkf45",
+        "rk4imp", "msbdf" (also as "ode-NAME").
+
+    Returns
+    -------
+    Solution
+    """
+    if not isinstance(mixture, Mixture):
+        raise ValueError(f"mixture must be a drumseg.Mixture, got {type(mixture).__name__}")
+    if not isinstance(drum, Drum):
+        raise ValueError(f"drum must be a drumseg.Drum, got {type(drum).__name__}")
+    if flow is not None and not isinstance(flow, Flow):
+        raise ValueError(f"flow must be a drumseg.Flow or None, got {type(flow).__name__}")
+    if not isinstance(method, str):
+        raise ValueError(f"method must be a string, got {method!r}")
+    Phi = _check_Phi(Phi)
+    rtol = _check_rtol(rtol)
+    xs = default_x() if x is None else np.asarray(x, dtype=np.float64)
+    if xs.ndim != 1:
+        raise ValueError(f"x must be a scalar or a 1-D array, got shape {xs.shape}")
+    if xs.size and not (np.all(np.isfinite(xs)) and np.all(np.abs(xs) < 1)):
+        raise ValueError("x must lie in (-1, 1) (position along the free surface), with no NaN or inf")
+    r = _core.solve(mixture.to_core(), Phi, drum.fill, None if flow is None else flow.to_core(), xs,
+                    rtol=rtol, method=method)
+    return Solution(mixture=mixture, Phi=Phi, drum=drum, flow=flow, rtol=rtol, **r)
