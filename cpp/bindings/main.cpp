@@ -5,10 +5,12 @@ namespace py = pybind11;
 
 void bind_model(py::module_& m);
 void bind_solve(py::module_& m);
+void bind_batch(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
     m.doc() = "drumseg C++ core: closure, species ODE, loading shooting, velocity, metrics";
     m.attr("__version__") = DRUMSEG_VERSION;
     bind_model(m);
     bind_solve(m);
+    bind_batch(m);
 }

@@ -25,9 +25,10 @@ class OdePath final : public SpeciesPath {
 public:
     explicit OdePath(const OdeOptions& o) : integrator_(o) {}
     HalfResult half(const Closure& closure, double u0, int side, const double* t_sorted, double* u_out,
-                    std::size_t n, const Fill* fill, double Phi) override {
-        return integrator_.integrate(closure, u0, side, t_sorted, u_out, n, fill, Phi);
+                    std::size_t n, const Fill& fill, double Phi, unsigned integrals) override {
+        return integrator_.integrate(closure, u0, side, t_sorted, u_out, n, integrals ? &fill : nullptr, Phi);
     }
+    void set_tolerances(double rtol, double atol) override { integrator_.set_tolerances(rtol, atol); }
 
 private:
     SpeciesIntegrator integrator_;
@@ -44,7 +45,7 @@ public:
     ~ClosedFormPath() override { gsl_integration_workspace_free(ws_); }
 
     HalfResult half(const Closure& closure, double u0, int, const double* t_sorted, double* u_out,
-                    std::size_t n, const Fill* fill, double Phi) override {
+                    std::size_t n, const Fill& fill, double Phi, unsigned integrals) override {
         HalfResult res;
         s_ = closure.surface_ratio();
         y0_ = logit(u0);
@@ -53,15 +54,21 @@ public:
         for (std::size_t k = 0; k < n; ++k) u_out[k] = u_at(t_sorted[k]);
         res.u_end = u_at(T_WALL);
         res.t_stop = T_WALL;
-        if (fill) {
-            fill_ = fill;
-            Phi_ = Phi;
-            const int s1 = integrate(&ClosedFormPath::m1_integrand, &res.M1);
-            const int s2 = integrate(&ClosedFormPath::m2_integrand, &res.M2);
-            if (s1 != GSL_SUCCESS || s2 != GSL_SUCCESS) res.status = STATUS_QUADRATURE_FAILED;
+        if (integrals) {
+            const SurfaceIntegrals I = surface_integrals(s_, y0_, fill, Phi, integrals & LOADING_M1,
+                                                         integrals & INDEX_M2, opts_.rtol, ws_, LIMIT);
+            res.M1 = I.M1;
+            res.M2 = I.M2;
+            res.status = I.status;
+            iterations_ += static_cast<int>(I.nfev);
         }
         res.nfev = iterations_;
         return res;
+    }
+
+    void set_tolerances(double rtol, double atol) override {
+        opts_.rtol = rtol;
+        opts_.atol = atol;
     }
 
 private:
@@ -73,34 +80,10 @@ private:
     }
     bool u0_is_bound() const { return std::isinf(y0_); }
 
-    double phi_at(double t) { return closure_->at(u_at(t), 0.0).phi; }
-    double weight(double t) const { return fill_->weight(abs_x_of_t(t)) * 0.5 * std::exp(-t); }
-
-    static double m1_integrand(double t, void* p) {
-        auto& self = *static_cast<ClosedFormPath*>(p);
-        return self.phi_at(t) * self.weight(t);
-    }
-    static double m2_integrand(double t, void* p) {
-        auto& self = *static_cast<ClosedFormPath*>(p);
-        const double d = self.phi_at(t) - self.Phi_;
-        return d * d * self.weight(t);
-    }
-    int integrate(double (*f)(double, void*), double* result) {
-        gsl_function F{f, this};
-        double err = 0.0;
-        // The integrand decays as e^{-t}; past T_WALL it adds below 1e-17.
-        const int s = gsl_integration_qag(&F, 0.0, T_WALL, 1e-3 * opts_.atol, 1e-2 * opts_.rtol, LIMIT,
-                                          GSL_INTEG_GAUSS21, ws_, result, &err);
-        // A round-off verdict with a tiny estimated error still meets the tolerance.
-        if (s == GSL_EROUND && err <= std::fmax(opts_.atol, opts_.rtol * std::fabs(*result))) return GSL_SUCCESS;
-        return s;
-    }
-
     OdeOptions opts_;
     gsl_integration_workspace* ws_ = nullptr;
     const Closure* closure_ = nullptr;
-    const Fill* fill_ = nullptr;
-    double s_ = 1.0, y0_ = 0.0, Phi_ = 0.5;
+    double s_ = 1.0, y0_ = 0.0;
     int iterations_ = 0;
 };
 

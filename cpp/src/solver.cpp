@@ -61,7 +61,7 @@ struct Shooting {
 
 double loading_excess(double y0, void* params) {
     auto& s = *static_cast<Shooting*>(params);
-    const HalfResult r = s.path->half(*s.closure, sigmoid(y0), +1, nullptr, nullptr, 0, s.fill, s.Phi);
+    const HalfResult r = s.path->half(*s.closure, sigmoid(y0), +1, nullptr, nullptr, 0, *s.fill, s.Phi, LOADING_M1);
     s.nfev += r.nfev;
     if (!status_success(r.status)) s.status = r.status;
     return (r.M1 - s.Phi * s.fill->area_circ / 2) / (std::fmin(s.Phi, 1 - s.Phi) * s.fill->area_circ / 2);
@@ -106,11 +106,11 @@ std::vector<std::size_t> argsort(const std::vector<double>& v) {
 
 // Evaluate a half at arbitrary (unsorted) t, keeping the caller's order.
 HalfResult half_at(SpeciesPath& path, const Closure& closure, double u0, int side, const std::vector<double>& t,
-                   std::vector<double>& u, const Fill* fill, double Phi) {
+                   std::vector<double>& u, const Fill& fill, double Phi, unsigned integrals) {
     const auto idx = argsort(t);
     std::vector<double> ts(t.size()), us(t.size());
     for (std::size_t k = 0; k < t.size(); ++k) ts[k] = t[idx[k]];
-    const HalfResult r = path.half(closure, u0, side, ts.data(), us.data(), ts.size(), fill, Phi);
+    const HalfResult r = path.half(closure, u0, side, ts.data(), us.data(), ts.size(), fill, Phi, integrals);
     u.assign(t.size(), 0.0);
     for (std::size_t k = 0; k < t.size(); ++k) u[idx[k]] = us[k];
     return r;
@@ -127,11 +127,41 @@ std::vector<double> asymmetry_grid() {
 
 }  // namespace
 
-Solution solve(const Mixture& mixture, double Phi, double fill_fraction, const Flow* flow,
-               const std::vector<double>& x, const SolveOptions& options, const Wants& wants) {
+PointSolver::PointSolver(const SolveOptions& options) : opts_(options) {
     disable_gsl_abort();
-    validate_Phi(Phi);
     validate_rtol(options.rtol);
+    if (options.nmax < 1) throw std::invalid_argument("nmax must be >= 1");
+    if (!(options.hmin >= 0.0)) throw std::invalid_argument("hmin must be >= 0");
+    if (!(std::isfinite(options.atol))) throw std::invalid_argument("atol must be finite");
+}
+
+PointSolver::~PointSolver() = default;
+
+SpeciesPath& PointSolver::path_for(Method method, double atol) {
+    auto& slot = paths_[static_cast<int>(method)];
+    if (!slot) {
+        OdeOptions ode;
+        ode.stepper = method;
+        ode.rtol = opts_.rtol;
+        ode.atol = atol;
+        ode.nmax = opts_.nmax;
+        ode.hmin = opts_.hmin;
+        slot = make_path(method, ode);
+    }
+    slot->set_tolerances(opts_.rtol, atol);
+    return *slot;
+}
+
+Solution solve(const Mixture& mixture, double Phi, double fill, const Flow* flow, const std::vector<double>& x,
+               const SolveOptions& options, const Wants& wants) {
+    PointSolver solver(options);
+    return solver.solve(mixture, Phi, fill, flow, x, wants);
+}
+
+Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_fraction, const Flow* flow,
+                            const std::vector<double>& x, const Wants& wants) {
+    const SolveOptions& options = opts_;
+    validate_Phi(Phi);
     const Closure closure(mixture);
     const Fill fill = make_fill(fill_fraction);
     if (flow) validate(*flow);
@@ -139,8 +169,6 @@ Solution solve(const Mixture& mixture, double Phi, double fill_fraction, const F
         if (!(std::isfinite(xi) && xi > -1.0 && xi < 1.0))
             throw std::invalid_argument("x must lie in (-1, 1) (position along the free surface), got " +
                                         std::to_string(xi));
-    if (options.nmax < 1) throw std::invalid_argument("nmax must be >= 1");
-    if (!(options.hmin >= 0.0)) throw std::invalid_argument("hmin must be >= 0");
 
     const Method method = options.method == Method::automatic ? choose_method(closure, Phi, options.rtol)
                                                               : options.method;
@@ -148,13 +176,8 @@ Solution solve(const Mixture& mixture, double Phi, double fill_fraction, const F
         throw std::invalid_argument(
             "method 'closed-form' needs the surface scene (equal amplification and p = 0); use 'auto' or an "
             "ODE stepper");
-    OdeOptions ode;
-    ode.stepper = method;
-    ode.rtol = options.rtol;
-    ode.atol = options.atol > 0 ? options.atol : options.rtol * std::fmin(Phi, 1.0 - Phi);
-    ode.nmax = options.nmax;
-    ode.hmin = options.hmin;
-    auto path = make_path(method, ode);
+    const double atol = options.atol > 0 ? options.atol : options.rtol * std::fmin(Phi, 1.0 - Phi);
+    SpeciesPath* path = &path_for(method, atol);
 
     Solution sol;
     sol.method = method_name(method);
@@ -163,7 +186,7 @@ Solution solve(const Mixture& mixture, double Phi, double fill_fraction, const F
     // u0: exact at half fill in every scene (MODEL.md section 4), else shooting.
     double u0 = Phi;
     if (!fill.half()) {
-        Shooting sh{path.get(), &closure, &fill, Phi};
+        Shooting sh{path, &closure, &fill, Phi};
         status = shoot_u0(sh, options.rtol, &u0);
         sol.nfev += sh.nfev;
     }
@@ -183,14 +206,14 @@ Solution solve(const Mixture& mixture, double Phi, double fill_fraction, const F
     t_dep.insert(t_dep.end(), t_asym.begin(), t_asym.end());
     t_ero.insert(t_ero.end(), t_asym.begin(), t_asym.end());
 
-    const bool need_integrals = wants.index || !fill.half();
+    const unsigned integrals = (wants.loading ? LOADING_M1 : 0u) | (wants.index ? INDEX_M2 : 0u);
     std::vector<double> u_dep, u_ero;
-    const HalfResult dep = half_at(*path, closure, u0, +1, t_dep, u_dep, need_integrals ? &fill : nullptr, Phi);
+    const HalfResult dep = half_at(*path, closure, u0, +1, t_dep, u_dep, fill, Phi, integrals);
     sol.nfev += dep.nfev;
     if (!status_success(dep.status)) status = dep.status;
     HalfResult ero;
     if (!symmetric && !t_ero.empty()) {
-        ero = half_at(*path, closure, u0, -1, t_ero, u_ero, nullptr, Phi);
+        ero = half_at(*path, closure, u0, -1, t_ero, u_ero, fill, Phi, NO_INTEGRALS);
         sol.nfev += ero.nfev;
         if (!status_success(ero.status) && status_success(status)) status = ero.status;
         else if (ero.status == STATUS_CLOSURE_BREAKS && status == STATUS_OK) status = STATUS_CLOSURE_BREAKS;
@@ -223,15 +246,14 @@ Solution solve(const Mixture& mixture, double Phi, double fill_fraction, const F
         const double u_start = symmetric ? u0 : dep.u_end;
         m.phi_wall = closure.at(closure.wall_limit(u_start), HUGE_VAL).phi;
     }
-    if (need_integrals && status_success(dep.status)) {
-        // Whole-bed area average, the dead core (at Phi) included: dA = W e^{-t} dt.
+    // Whole-bed area average, the dead core (at Phi) included: dA = W e^{-t} dt.
+    const bool integrals_ok = status_success(dep.status);
+    if (wants.index) {
         const double variance = 2.0 * dep.M2 / fill.area_bed;
-        m.index = std::sqrt(std::fmax(0.0, variance / (Phi * (1.0 - Phi))));
+        m.index = integrals_ok ? std::sqrt(std::fmax(0.0, variance / (Phi * (1.0 - Phi)))) : NAN;
         m.lacey = 1.0 - m.index * m.index;
-        m.loading_residual = dep.M1 / (fill.area_circ / 2) - Phi;
-    } else if (need_integrals) {
-        m.index = m.lacey = m.loading_residual = NAN;
     }
+    if (wants.loading) m.loading_residual = integrals_ok ? dep.M1 / (fill.area_circ / 2) - Phi : NAN;
     if (asymmetric_metric) {
         double worst = 0.0;
         for (std::size_t j = 0; j < t_asym.size(); ++j) {
@@ -260,7 +282,7 @@ Solution solve(const Mixture& mixture, double Phi, double fill_fraction, const F
             for (int k = 0; k <= N; ++k) tg[k] = T_WALL * k / N;
             auto build = [&](int side) {
                 std::vector<double> ug, dg(N + 1);
-                const HalfResult r = half_at(*path, closure, u0, side, tg, ug, nullptr, Phi);
+                const HalfResult r = half_at(*path, closure, u0, side, tg, ug, fill, Phi, NO_INTEGRALS);
                 sol.nfev += r.nfev;
                 for (int k = 0; k <= N; ++k) dg[k] = path->slope(closure, tg[k], ug[k], side);
                 return Hermite(tg, ug, dg);

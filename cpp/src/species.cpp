@@ -106,6 +106,15 @@ SpeciesIntegrator::SpeciesIntegrator(const OdeOptions& opts) : opts_(opts), impl
 
 SpeciesIntegrator::~SpeciesIntegrator() = default;
 
+void SpeciesIntegrator::set_tolerances(double rtol, double atol) {
+    if (!(rtol > 0) || !(atol > 0)) throw std::invalid_argument("rtol and atol must be > 0");
+    if (rtol == opts_.rtol && atol == opts_.atol) return;
+    opts_.rtol = rtol;
+    opts_.atol = atol;
+    // Standard control: error per step <= atol + rtol |y| (GSL's a_y = 1, a_dydt = 0).
+    gsl_odeiv2_control_init(impl_->driver->c, atol, rtol, 1.0, 0.0);
+}
+
 HalfResult SpeciesIntegrator::integrate(const Closure& closure, double u0, int side,
                                         const double* t_sorted, double* u_out, std::size_t n,
                                         const Fill* fill, double Phi) {

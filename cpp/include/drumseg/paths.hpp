@@ -15,13 +15,19 @@
 
 namespace drumseg {
 
+// Which deposition-half integrals a call needs (bit mask).
+enum Integrals : unsigned { NO_INTEGRALS = 0, LOADING_M1 = 1, INDEX_M2 = 2, BOTH_INTEGRALS = 3 };
+
 class SpeciesPath {
 public:
     virtual ~SpeciesPath() = default;
-    // u at the n ascending t_sorted on the half `side` from u(0) = u0; M1 and M2
-    // (relative to Phi) when fill is given. See SpeciesIntegrator::integrate.
+    // u at the n ascending t_sorted on the half `side` from u(0) = u0; the integrals
+    // M1, M2 (relative to Phi) named by `integrals` (the ODE carries both at once).
     virtual HalfResult half(const Closure& closure, double u0, int side, const double* t_sorted,
-                            double* u_out, std::size_t n, const Fill* fill, double Phi) = 0;
+                            double* u_out, std::size_t n, const Fill& fill, double Phi,
+                            unsigned integrals) = 0;
+    // Per point: the absolute tolerance scales with min(Phi, 1-Phi).
+    virtual void set_tolerances(double rtol, double atol) = 0;
     // du/dt at (t, u) on the half `side`: u - phi.
     double slope(const Closure& closure, double t, double u, int side) const;
 };

@@ -2,6 +2,7 @@
 // when a Flow is given, the velocity. Model only what is asked for.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,8 @@
 #include "drumseg/velocity.hpp"
 
 namespace drumseg {
+
+class SpeciesPath;
 
 struct SolveOptions {
     double rtol = 1e-8;
@@ -21,7 +24,8 @@ struct SolveOptions {
 
 // What to compute; a map asks only for what it stores.
 struct Wants {
-    bool index = true;       // index, lacey (and loading_residual with it)
+    bool index = true;       // index, lacey
+    bool loading = true;     // loading_residual (the conservation check)
     bool asymmetry = true;   // only costs work in asymmetric scenes
     bool phi_wall = true;
 };
@@ -42,7 +46,26 @@ struct Solution {
     std::size_t nfev = 0;
 };
 
-// Throws std::invalid_argument on bad input (names the parameter and range).
+// Solves many points with the same options, keeping one GSL workspace per method
+// (a map allocates one PointSolver per thread). Not thread-safe.
+class PointSolver {
+public:
+    explicit PointSolver(const SolveOptions& options);  // validates the options
+    ~PointSolver();
+    PointSolver(const PointSolver&) = delete;
+    PointSolver& operator=(const PointSolver&) = delete;
+
+    // Throws std::invalid_argument on bad input (names the parameter and range).
+    Solution solve(const Mixture& mixture, double Phi, double fill, const Flow* flow,
+                   const std::vector<double>& x, const Wants& wants = Wants{});
+
+private:
+    SpeciesPath& path_for(Method method, double atol);
+    SolveOptions opts_;
+    std::unique_ptr<SpeciesPath> paths_[7];
+};
+
+// One point with a fresh PointSolver.
 Solution solve(const Mixture& mixture, double Phi, double fill, const Flow* flow,
                const std::vector<double>& x, const SolveOptions& options,
                const Wants& wants = Wants{});

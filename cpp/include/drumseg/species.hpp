@@ -43,6 +43,7 @@ public:
     SpeciesIntegrator& operator=(const SpeciesIntegrator&) = delete;
 
     const OdeOptions& options() const { return opts_; }
+    void set_tolerances(double rtol, double atol);
 
     // Integrate the half `side` (+1 deposition, -1 erosion) from u(0) = u0 to each
     // of the n ascending targets t_sorted (writing u there; NaN past a closure

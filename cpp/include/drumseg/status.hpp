@@ -12,6 +12,7 @@ enum Status : int {
     STATUS_SHOOTING_FAILED = -4, // loading-condition root solve did not converge
     STATUS_QUADRATURE_FAILED = -5,
     STATUS_VELOCITY_FAILED = -6,
+    STATUS_INVALID_INPUT = -7,   // a map point outside the model's parameter ranges
 };
 
 const char* status_message(int status);

@@ -1,0 +1,71 @@
+// The batch entry for parameter maps: one Python call per chunk, never per point.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <string>
+
+#include "drumseg/batch.hpp"
+#include "drumseg/status.hpp"
+
+namespace py = pybind11;
+using namespace drumseg;
+
+namespace {
+using Column = py::array_t<double, py::array::c_style | py::array::forcecast>;
+}
+
+void bind_batch(py::module_& m) {
+    m.def("output_names", &output_names, "Names accepted by solve_batch(outputs=...)");
+    m.def(
+        "solve_batch",
+        [](py::dict columns, const std::vector<std::string>& outputs, double rtol, const std::string& method,
+           int workers, std::size_t nmax, double hmin) {
+            static const char* names[] = {"g_aa", "g_ab", "g_ba", "g_bb", "c_a", "c_b", "p", "a", "Phi", "fill"};
+            std::vector<Column> cols;
+            py::ssize_t n = -1;
+            for (const char* name : names) {
+                if (!columns.contains(name)) throw std::invalid_argument(std::string("missing column '") + name + "'");
+                Column c = py::cast<Column>(columns[name]);
+                if (c.ndim() != 1) throw std::invalid_argument(std::string(name) + " must be a 1-D array");
+                if (n < 0) n = c.size();
+                if (c.size() != n)
+                    throw std::invalid_argument(std::string("all columns must have the same length: ") + name +
+                                                " has " + std::to_string(c.size()) + ", expected " +
+                                                std::to_string(n));
+                cols.push_back(c);
+            }
+            std::vector<Output> outs;
+            for (const auto& o : outputs) outs.push_back(output_from_name(o));
+            SolveOptions opt;
+            opt.rtol = rtol;
+            opt.method = method_from_name(method);
+            opt.nmax = nmax;
+            opt.hmin = hmin;
+            BatchParams P{cols[0].data(), cols[1].data(), cols[2].data(), cols[3].data(), cols[4].data(),
+                          cols[5].data(), cols[6].data(), cols[7].data(), cols[8].data(), cols[9].data(),
+                          static_cast<std::size_t>(n)};
+            std::vector<py::array_t<double>> result;
+            std::vector<double*> ptrs;
+            for (std::size_t j = 0; j < outs.size(); ++j) {
+                result.emplace_back(n);
+                ptrs.push_back(result.back().mutable_data());
+            }
+            py::array_t<int> status(n);
+            int* sp = status.mutable_data();
+            {
+                py::gil_scoped_release release;
+                solve_batch(P, opt, outs, ptrs.data(), sp, workers);
+            }
+            py::dict d;
+            for (std::size_t j = 0; j < outs.size(); ++j) d[py::str(outputs[j])] = result[j];
+            d["status"] = status;
+            return d;
+        },
+        py::arg("columns"), py::arg("outputs"), py::arg("rtol") = 1e-8, py::arg("method") = "auto",
+        py::arg("workers") = 0, py::arg("nmax") = 200000, py::arg("hmin") = 1e-14,
+        "Solve many points: columns g_aa, g_ab, g_ba, g_bb, c_a, c_b, p, a, Phi, fill (1-D float64, equal length); "
+        "returns a dict output name -> array and 'status' (int32, >= 0 success).");
+    m.def("status_message", &status_message, py::arg("status"), "Message of a status code");
+}

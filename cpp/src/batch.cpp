@@ -1,0 +1,97 @@
+#include "drumseg/batch.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <stdexcept>
+#include <thread>
+
+#include "drumseg/status.hpp"
+
+namespace drumseg {
+
+namespace {
+const std::vector<std::string> NAMES = {"u0",       "index",     "lacey",           "phi_core",
+                                        "phi_wall", "asymmetry", "loading_residual", "nfev"};
+}
+
+const std::vector<std::string>& output_names() { return NAMES; }
+
+Output output_from_name(const std::string& name) {
+    for (std::size_t k = 0; k < NAMES.size(); ++k)
+        if (NAMES[k] == name) return static_cast<Output>(k);
+    std::string valid;
+    for (const auto& n : NAMES) valid += (valid.empty() ? "'" : ", '") + n + "'";
+    throw std::invalid_argument("outputs must be among " + valid + ", got '" + name + "'");
+}
+
+namespace {
+
+double pick(const Solution& s, Output o) {
+    const Metrics& m = s.metrics;
+    switch (o) {
+        case Output::u0: return m.u0;
+        case Output::index: return m.index;
+        case Output::lacey: return m.lacey;
+        case Output::phi_core: return m.phi_core;
+        case Output::phi_wall: return m.phi_wall;
+        case Output::asymmetry: return m.asymmetry;
+        case Output::loading_residual: return m.loading_residual;
+        case Output::nfev: return static_cast<double>(s.nfev);
+    }
+    return NAN;
+}
+
+}  // namespace
+
+void solve_batch(const BatchParams& P, const SolveOptions& options, const std::vector<Output>& outputs,
+                 double* const* out, int* status, int workers) {
+    Wants wants;
+    wants.index = wants.loading = wants.asymmetry = wants.phi_wall = false;
+    for (Output o : outputs) {
+        if (o == Output::index || o == Output::lacey) wants.index = true;
+        if (o == Output::loading_residual) wants.loading = true;
+        if (o == Output::asymmetry) wants.asymmetry = true;
+        if (o == Output::phi_wall) wants.phi_wall = true;
+    }
+    PointSolver probe(options);  // validates the options before any thread starts
+    (void)probe;
+
+    const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+    const std::size_t nthreads =
+        std::min<std::size_t>(workers > 0 ? static_cast<std::size_t>(workers) : hw, std::max<std::size_t>(1, P.n));
+    std::atomic<std::size_t> next{0};
+    constexpr std::size_t BLOCK = 64;  // points taken at a time: balances cheap and costly points
+
+    auto work = [&]() {
+        PointSolver solver(options);
+        const std::vector<double> no_x;
+        for (;;) {
+            const std::size_t begin = next.fetch_add(BLOCK);
+            if (begin >= P.n) break;
+            const std::size_t end = std::min(P.n, begin + BLOCK);
+            for (std::size_t i = begin; i < end; ++i) {
+                const Mixture m{P.g_aa[i], P.g_ab[i], P.g_ba[i], P.g_bb[i], P.c_a[i], P.c_b[i], P.p[i], P.a[i]};
+                try {
+                    const Solution s = solver.solve(m, P.Phi[i], P.fill[i], nullptr, no_x, wants);
+                    status[i] = s.status;
+                    const bool ok = status_success(s.status);
+                    for (std::size_t j = 0; j < outputs.size(); ++j)
+                        out[j][i] = ok || outputs[j] == Output::nfev ? pick(s, outputs[j]) : NAN;
+                } catch (const std::invalid_argument&) {
+                    status[i] = STATUS_INVALID_INPUT;
+                    for (std::size_t j = 0; j < outputs.size(); ++j) out[j][i] = NAN;
+                }
+            }
+        }
+    };
+    if (nthreads == 1) {
+        work();
+        return;
+    }
+    std::vector<std::thread> pool;
+    for (std::size_t k = 0; k < nthreads; ++k) pool.emplace_back(work);
+    for (auto& t : pool) t.join();
+}
+
+}  // namespace drumseg
