@@ -118,10 +118,13 @@ HalfResult half_at(SpeciesPath& path, const Closure& closure, double u0, int sid
 
 double q_of_x(double x) { return 2.0 * x / ((1.0 - std::fabs(x)) * (1.0 + std::fabs(x))); }
 
-// Grid in t shared by both halves for the asymmetry metric.
+// Grid in t shared by both halves for the asymmetry metric: geometric from
+// t = 1e-8 (|x| = 1e-4) to the wall, so that a validity band as narrow as a few
+// hundredths around x = 0 still holds many points.
 std::vector<double> asymmetry_grid() {
     std::vector<double> t;
-    for (int k = 1; k <= 64; ++k) t.push_back(36.0 * std::pow(k / 64.0, 2));
+    const int n = 96;
+    for (int k = 0; k < n; ++k) t.push_back(1e-8 * std::pow(36.0 / 1e-8, k / (n - 1.0)));
     return t;
 }
 
@@ -280,10 +283,12 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
             const int N = 2000;
             std::vector<double> tg(N + 1);
             for (int k = 0; k <= N; ++k) tg[k] = T_WALL * k / N;
+            bool closure_breaks = false;
             auto build = [&](int side) {
                 std::vector<double> ug, dg(N + 1);
                 const HalfResult r = half_at(*path, closure, u0, side, tg, ug, fill, Phi, NO_INTEGRALS);
                 sol.nfev += r.nfev;
+                closure_breaks = closure_breaks || r.status == STATUS_CLOSURE_BREAKS;
                 for (int k = 0; k <= N; ++k) dg[k] = path->slope(closure, tg[k], ug[k], side);
                 return Hermite(tg, ug, dg);
             };
@@ -295,9 +300,15 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
             const auto idx = argsort(x);
             std::vector<double> xs(n), vs(n);
             for (std::size_t k = 0; k < n; ++k) xs[k] = x[idx[k]];
-            const int vs_status = velocity_ode(*flow, u_of_x, xs.data(), vs.data(), n, options.rtol, &sol.nfev);
-            for (std::size_t k = 0; k < n; ++k) sol.v[idx[k]] = vs[k];
-            if (!status_success(vs_status) && status_success(status)) status = vs_status;
+            if (closure_breaks) {
+                // v(x) integrates C(u) from x = -1: undefined wherever u is upstream-undefined.
+                status = STATUS_VELOCITY_UNDEFINED;
+            } else {
+                const int vs_status =
+                    velocity_ode(*flow, u_of_x, xs.data(), vs.data(), n, options.rtol, &sol.nfev);
+                for (std::size_t k = 0; k < n; ++k) sol.v[idx[k]] = vs[k];
+                if (!status_success(vs_status) && status_success(status)) status = vs_status;
+            }
         }
         for (std::size_t k = 0; k < n; ++k) sol.R[k] = layer_content(sol.v[k], x[k]);
     }

@@ -97,8 +97,13 @@ SpeciesIntegrator::SpeciesIntegrator(const OdeOptions& opts) : opts_(opts), impl
     disable_gsl_abort();
     if (!(opts.rtol > 0) || !(opts.atol > 0)) throw std::invalid_argument("rtol and atol must be > 0");
     // The driver keeps a pointer to impl_->sys, whose params we update per point.
-    impl_->driver = gsl_odeiv2_driver_alloc_y_new(&impl_->sys, step_type(opts.stepper),
-                                                  std::fmin(1e-3, 0.1), opts.atol, opts.rtol);
+    // Error per step <= atol * scale_i + rtol * |h y_i'| (a_y = 0, a_dydt = 1): relative to
+    // what the step adds, so the accumulating integrals M1, M2 keep relative accuracy rtol
+    // overall (a control relative to |y_i| would allow rtol |M| per step); M2 ~ index^2 gets
+    // a smaller floor so that a nearly mixed bed keeps its index digits.
+    static const double scale_abs[3] = {1.0, 1.0, 1e-4};
+    impl_->driver = gsl_odeiv2_driver_alloc_scaled_new(&impl_->sys, step_type(opts.stepper), 1e-3, opts.atol,
+                                                       opts.rtol, 0.0, 1.0, scale_abs);
     if (!impl_->driver) throw std::runtime_error("GSL could not allocate the ODE driver");
     gsl_odeiv2_driver_set_nmax(impl_->driver, opts.nmax);
     gsl_odeiv2_driver_set_hmin(impl_->driver, opts.hmin);
@@ -111,8 +116,7 @@ void SpeciesIntegrator::set_tolerances(double rtol, double atol) {
     if (rtol == opts_.rtol && atol == opts_.atol) return;
     opts_.rtol = rtol;
     opts_.atol = atol;
-    // Standard control: error per step <= atol + rtol |y| (GSL's a_y = 1, a_dydt = 0).
-    gsl_odeiv2_control_init(impl_->driver->c, atol, rtol, 1.0, 0.0);
+    gsl_odeiv2_control_init(impl_->driver->c, atol, rtol, 0.0, 1.0);  // as in the constructor
 }
 
 HalfResult SpeciesIntegrator::integrate(const Closure& closure, double u0, int side,

@@ -8,6 +8,10 @@ const char* status_message(int status) {
         case STATUS_CLOSURE_BREAKS:
             return "the closure has no root in [0, 1] on part of the erosion half (model limit, "
                    "MODEL.md section 2): NaN there, valid=False";
+        case STATUS_VELOCITY_UNDEFINED:
+            return "the closure has no root in [0, 1] on part of the erosion half (model limit, MODEL.md "
+                   "section 2): NaN there, valid=False; the composition-dependent velocity, integrated from "
+                   "x = -1 through that region, is undefined (v, R NaN)";
         case STATUS_NMAX: return "ODE step limit nmax reached";
         case STATUS_HMIN: return "ODE step size fell below hmin";
         case STATUS_ODE_FAILED: return "the ODE integration failed";

@@ -6,6 +6,7 @@ namespace drumseg {
 enum Status : int {
     STATUS_OK = 0,
     STATUS_CLOSURE_BREAKS = 1,   // model limit: closure has no root in [0,1] on part of a half
+    STATUS_VELOCITY_UNDEFINED = 2,  // ... and so a composition-dependent v(x) is undefined
     STATUS_NMAX = -1,            // ODE step limit reached
     STATUS_HMIN = -2,            // ODE step below hmin
     STATUS_ODE_FAILED = -3,      // other GSL odeiv2 failure
