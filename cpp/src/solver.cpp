@@ -35,9 +35,17 @@ Method choose_method(const Closure& closure, double, double) {
     // Stiffness of du/dt = u - phi: its Jacobian 1 - dphi/du over compositions at
     // x = 0 and at the wall. Beyond ~30 an explicit stepper is limited by stability,
     // not accuracy (s >> 1, large p), so go implicit (docs/methods.md).
+    // Compositions: a uniform grid plus geometric ones towards u = 0 and 1, where large p
+    // puts its stiff layer (near u ~ ln(p)/p).
+    std::vector<double> us;
+    for (int k = 0; k <= 32; ++k) us.push_back(k / 32.0);
+    for (int k = 1; k <= 48; ++k) {
+        const double d = std::pow(10.0, -k / 6.0);
+        us.push_back(d);
+        us.push_back(1.0 - d);
+    }
     double stiffness = 0.0;
-    for (int k = 0; k <= 32; ++k) {
-        const double u = k / 32.0;
+    for (double u : us) {
         for (double q : {0.0, 1e6}) {
             const ClosurePoint c = closure.at(u, q);
             if (c.exists && std::isfinite(c.dphi_du)) stiffness = std::fmax(stiffness, std::fabs(1.0 - c.dphi_du));

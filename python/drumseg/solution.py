@@ -102,7 +102,8 @@ def _check_Phi(Phi) -> float:
 
 
 def solve(mixture: Mixture, Phi: float, drum: Drum = Drum(), flow: Optional[Flow] = None,
-          x=None, rtol: float = 1e-8, method: str = "auto") -> Solution:
+          x=None, rtol: float = 1e-8, method: str = "auto", *, atol: Optional[float] = None,
+          nmax: int = 200000, hmin: float = 1e-14) -> Solution:
     """Concentration profiles and segregation metrics of one mixture in one drum.
 
     Parameters
@@ -125,6 +126,12 @@ def solve(mixture: Mixture, Phi: float, drum: Drum = Drum(), flow: Optional[Flow
         "auto" (closed form for the surface scene, rk8pd or msbdf otherwise; see
         docs/methods.md), "closed-form", or an ODE stepper "rk8pd", "rkck", "rkf45",
         "rk4imp", "msbdf" (also as "ode-NAME").
+    atol : float, optional
+        Absolute tolerance of the ODE steppers; default ``rtol * min(Phi, 1 - Phi)``.
+    nmax : int
+        Step limit of each ODE integration (no point can run away).
+    hmin : float
+        Smallest ODE step before the integration gives up.
 
     Returns
     -------
@@ -145,6 +152,17 @@ def solve(mixture: Mixture, Phi: float, drum: Drum = Drum(), flow: Optional[Flow
         raise ValueError(f"x must be a scalar or a 1-D array, got shape {xs.shape}")
     if xs.size and not (np.all(np.isfinite(xs)) and np.all(np.abs(xs) < 1)):
         raise ValueError("x must lie in (-1, 1) (position along the free surface), with no NaN or inf")
+    if atol is None:
+        atol_value = -1.0
+    else:
+        atol_value = float(atol)
+        if not (math.isfinite(atol_value) and atol_value > 0):
+            raise ValueError(f"atol must be a finite number > 0, got {atol!r}")
+    if isinstance(nmax, bool) or not isinstance(nmax, (int, np.integer)) or nmax < 1:
+        raise ValueError(f"nmax must be an integer >= 1, got {nmax!r}")
+    hmin = float(hmin)
+    if not (math.isfinite(hmin) and hmin >= 0):
+        raise ValueError(f"hmin must be a finite number >= 0, got {hmin!r}")
     r = _core.solve(mixture.to_core(), Phi, drum.fill, None if flow is None else flow.to_core(), xs,
-                    rtol=rtol, method=method)
+                    rtol=rtol, method=method, atol=atol_value, nmax=int(nmax), hmin=hmin)
     return Solution(mixture=mixture, Phi=Phi, drum=drum, flow=flow, rtol=rtol, **r)
