@@ -8,6 +8,13 @@ namespace drumseg {
 
 namespace {
 
+// A root within rounding of [0, 1] is the boundary root (phi = 0 or 1 exactly at u = 0, 1).
+bool clamp_unit(double& phi) {
+    if (!(phi >= -1e-12 && phi <= 1.0 + 1e-12)) return false;
+    phi = std::fmin(1.0, std::fmax(0.0, phi));
+    return true;
+}
+
 void require_positive(double value, const char* name) {
     if (!(std::isfinite(value) && value > 0.0))
         throw std::invalid_argument(std::string(name) + " must be a finite number > 0, got " +
@@ -57,6 +64,9 @@ Closure::Closure(const Mixture& m) : m_(m) {
 }
 
 ClosurePoint Closure::at(double u, double q) const {
+    // Past |q| ~ 1e150 the quadratic's discriminant would overflow; there x = 1 to all
+    // digits and the wall limit is the answer.
+    if (std::fabs(q) > 1e150) q = q > 0 ? HUGE_VAL : -HUGE_VAL;
     const Mixture& m = m_;
     const Capture c = capture(m, u);
     const double Sa = m.g_aa * u + m.g_ab * (1.0 - u);  // S_alpha
@@ -64,7 +74,11 @@ ClosurePoint Closure::at(double u, double q) const {
     const double D = Sa - Sb;
     ClosurePoint r;
 
-    if (equal_amplification_) {
+    if (identical()) {
+        r.phi = u;  // exactly, not c u / (c u + c (1-u)) with its rounding
+        r.dphi_du = 1.0;
+        r.exists = true;
+    } else if (equal_amplification_) {
         // (A) is explicit: phi = c_a m_a u / (c_a m_a u + c_b u_b).
         r.phi = c.gam / c.P;
         r.dphi_du = (c.gam_u * (1.0 - r.phi) + c.beta_c * r.phi) / c.P;
@@ -76,7 +90,7 @@ ClosurePoint Closure::at(double u, double q) const {
         if (!(disc >= 0)) return r;
         const double sq = std::sqrt(disc);
         r.phi = A1 >= 0 ? -2 * A0 / (A1 + sq) : (-A1 + sq) / (2 * A2);
-        r.exists = r.phi >= 0.0 && r.phi <= 1.0;
+        r.exists = clamp_unit(r.phi);
         r.dphi_du = NAN;  // not needed at the wall
     } else {
         // (A) times (aQ + q), with (B) for F: a quadratic in phi (MODEL.md calls it a
@@ -97,7 +111,7 @@ ClosurePoint Closure::at(double u, double q) const {
         double phi;
         if (A1 >= 0) phi = (A1 + sq) > 0 ? -2 * A0 / (A1 + sq) : 0.0;
         else phi = (-A1 + sq) / (2 * A2);
-        if (!(phi >= 0.0 && phi <= 1.0)) return r;
+        if (!clamp_unit(phi)) return r;
         r.phi = phi;
         // dphi/du = -E_u / E_phi at fixed q (implicit differentiation of E = 0).
         const double dSa = m.g_aa - m.g_ab, dSb = m.g_ba - m.g_bb, dD = dSa - dSb;

@@ -15,9 +15,11 @@ constexpr Entry METHODS[] = {
 }  // namespace
 
 Method method_from_name(const std::string& name) {
-    std::string key = name.rfind("ode-", 0) == 0 ? name.substr(4) : name;
+    const bool prefixed = name.rfind("ode-", 0) == 0;
+    const std::string key = prefixed ? name.substr(4) : name;
     for (const Entry& e : METHODS)
-        if (key == e.name) return e.method;
+        if (key == e.name && !(prefixed && (e.method == Method::automatic || e.method == Method::closed_form)))
+            return e.method;
     std::string valid;
     for (const Entry& e : METHODS) valid += std::string(valid.empty() ? "" : ", ") + "'" + e.name + "'";
     throw std::invalid_argument("method must be one of " + valid + " (steppers also as 'ode-NAME'), got '" +

@@ -25,8 +25,9 @@ class OdePath final : public SpeciesPath {
 public:
     explicit OdePath(const OdeOptions& o) : integrator_(o) {}
     HalfResult half(const Closure& closure, double u0, int side, const double* t_sorted, double* u_out,
-                    std::size_t n, const Fill& fill, double Phi, unsigned integrals) override {
-        return integrator_.integrate(closure, u0, side, t_sorted, u_out, n, integrals ? &fill : nullptr, Phi);
+                    std::size_t n, const Fill& fill, double Phi, unsigned integrals, bool to_wall) override {
+        return integrator_.integrate(closure, u0, side, t_sorted, u_out, n, integrals ? &fill : nullptr, Phi,
+                                     to_wall);
     }
     void set_tolerances(double rtol, double atol) override { integrator_.set_tolerances(rtol, atol); }
 
@@ -45,10 +46,11 @@ public:
     ~ClosedFormPath() override { gsl_integration_workspace_free(ws_); }
 
     HalfResult half(const Closure& closure, double u0, int, const double* t_sorted, double* u_out,
-                    std::size_t n, const Fill& fill, double Phi, unsigned integrals) override {
+                    std::size_t n, const Fill& fill, double Phi, unsigned integrals, bool) override {
         HalfResult res;
         s_ = closure.surface_ratio();
         y0_ = logit(u0);
+        u0_ = u0;
         closure_ = &closure;
         iterations_ = 0;
         for (std::size_t k = 0; k < n; ++k) u_out[k] = u_at(t_sorted[k]);
@@ -56,7 +58,7 @@ public:
         res.t_stop = T_WALL;
         if (integrals) {
             const SurfaceIntegrals I = surface_integrals(s_, y0_, fill, Phi, integrals & LOADING_M1,
-                                                         integrals & INDEX_M2, opts_.rtol, ws_, LIMIT);
+                                                         integrals & INDEX_M2, opts_.rtol, ws_, LIMIT, u0);
             res.M1 = I.M1;
             res.M2 = I.M2;
             res.status = I.status;
@@ -75,6 +77,7 @@ private:
     static constexpr std::size_t LIMIT = 1000;
 
     double u_at(double t) {
+        if (s_ == 1.0) return u0_;  // identical species: u = Phi exactly (pred10)
         if (u0_is_bound()) return std::fmin(1.0, std::fmax(0.0, sigmoid(y0_)));
         return sigmoid(surface_logit(s_, y0_, t, &iterations_));
     }
@@ -83,7 +86,7 @@ private:
     OdeOptions opts_;
     gsl_integration_workspace* ws_ = nullptr;
     const Closure* closure_ = nullptr;
-    double s_ = 1.0, y0_ = 0.0;
+    double s_ = 1.0, y0_ = 0.0, u0_ = 0.5;
     int iterations_ = 0;
 };
 

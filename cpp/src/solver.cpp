@@ -71,7 +71,8 @@ double loading_excess(double y0, void* params) {
     auto& s = *static_cast<Shooting*>(params);
     const HalfResult r = s.path->half(*s.closure, sigmoid(y0), +1, nullptr, nullptr, 0, *s.fill, s.Phi, LOADING_M1);
     s.nfev += r.nfev;
-    if (!status_success(r.status)) s.status = r.status;
+    // An unphysical deposition half has no loading: the root solve cannot succeed.
+    if (r.status != STATUS_OK) s.status = combine_status(s.status, r.status);
     return (r.M1 - s.Phi * s.fill->area_circ / 2) / (std::fmin(s.Phi, 1 - s.Phi) * s.fill->area_circ / 2);
 }
 
@@ -86,7 +87,8 @@ int shoot_u0(Shooting& sh, double rtol, double* u0) {
         if (flo > 0) { hi = lo; fhi = flo; lo -= 2 * w; flo = loading_excess(lo, &sh); }
         else { lo = hi; flo = fhi; hi += 2 * w; fhi = loading_excess(hi, &sh); }
     }
-    if (!(flo * fhi <= 0) || !status_success(sh.status)) return STATUS_SHOOTING_FAILED;
+    if (sh.status != STATUS_OK) return sh.status > 0 ? sh.status : STATUS_SHOOTING_FAILED;
+    if (!(flo * fhi <= 0)) return STATUS_SHOOTING_FAILED;
     if (flo == 0) { *u0 = sigmoid(lo); return STATUS_OK; }
     if (fhi == 0) { *u0 = sigmoid(hi); return STATUS_OK; }
     gsl_root_fsolver* solver = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
@@ -100,7 +102,8 @@ int shoot_u0(Shooting& sh, double rtol, double* u0) {
     }
     *u0 = sigmoid(gsl_root_fsolver_root(solver));
     gsl_root_fsolver_free(solver);
-    if (status != GSL_SUCCESS || !status_success(sh.status)) return STATUS_SHOOTING_FAILED;
+    if (sh.status != STATUS_OK) return sh.status > 0 ? sh.status : STATUS_SHOOTING_FAILED;
+    if (status != GSL_SUCCESS) return STATUS_SHOOTING_FAILED;
     return STATUS_OK;
 }
 
@@ -114,11 +117,13 @@ std::vector<std::size_t> argsort(const std::vector<double>& v) {
 
 // Evaluate a half at arbitrary (unsorted) t, keeping the caller's order.
 HalfResult half_at(SpeciesPath& path, const Closure& closure, double u0, int side, const std::vector<double>& t,
-                   std::vector<double>& u, const Fill& fill, double Phi, unsigned integrals) {
+                   std::vector<double>& u, const Fill& fill, double Phi, unsigned integrals,
+                   bool to_wall = false) {
     const auto idx = argsort(t);
     std::vector<double> ts(t.size()), us(t.size());
     for (std::size_t k = 0; k < t.size(); ++k) ts[k] = t[idx[k]];
-    const HalfResult r = path.half(closure, u0, side, ts.data(), us.data(), ts.size(), fill, Phi, integrals);
+    const HalfResult r =
+        path.half(closure, u0, side, ts.data(), us.data(), ts.size(), fill, Phi, integrals, to_wall);
     u.assign(t.size(), 0.0);
     for (std::size_t k = 0; k < t.size(); ++k) u[idx[k]] = us[k];
     return r;
@@ -199,6 +204,21 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
     if (!fill.half()) {
         Shooting sh{path, &closure, &fill, Phi};
         status = shoot_u0(sh, options.rtol, &u0);
+        if (status != STATUS_OK) {
+            // No loading-consistent profile: nothing to show but the reason.
+            const std::size_t n = x.size();
+            sol.x = x;
+            sol.u_alpha.assign(n, NAN);
+            sol.phi_alpha.assign(n, NAN);
+            sol.F.assign(n, NAN);
+            sol.valid.assign(n, 0);
+            if (flow) sol.v.assign(n, NAN), sol.R.assign(n, NAN);
+            Metrics& m = sol.metrics;
+            m.u0 = m.index = m.lacey = m.phi_core = m.phi_wall = m.asymmetry = m.loading_residual = NAN;
+            sol.status = status;
+            sol.message = status_message(status);
+            return sol;
+        }
         sol.nfev += sh.nfev;
     }
 
@@ -219,15 +239,16 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
 
     const unsigned integrals = (wants.loading ? LOADING_M1 : 0u) | (wants.index ? INDEX_M2 : 0u);
     std::vector<double> u_dep, u_ero;
-    const HalfResult dep = half_at(*path, closure, u0, +1, t_dep, u_dep, fill, Phi, integrals);
+    // Non-autonomous scenes need u at the wall for phi_wall.
+    const bool to_wall = wants.phi_wall && !symmetric;
+    const HalfResult dep = half_at(*path, closure, u0, +1, t_dep, u_dep, fill, Phi, integrals, to_wall);
     sol.nfev += dep.nfev;
-    if (!status_success(dep.status)) status = dep.status;
+    status = combine_status(status, dep.status);
     HalfResult ero;
     if (!symmetric && !t_ero.empty()) {
         ero = half_at(*path, closure, u0, -1, t_ero, u_ero, fill, Phi, NO_INTEGRALS);
         sol.nfev += ero.nfev;
-        if (!status_success(ero.status) && status_success(status)) status = ero.status;
-        else if (ero.status == STATUS_CLOSURE_BREAKS && status == STATUS_OK) status = STATUS_CLOSURE_BREAKS;
+        status = combine_status(status, ero.status);
     }
 
     // Profile at the requested x.
@@ -254,11 +275,13 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
     m.u0 = u0;
     m.phi_core = closure.at(u0, 0.0).phi;
     if (wants.phi_wall) {
-        const double u_start = symmetric ? u0 : dep.u_end;
-        m.phi_wall = closure.at(closure.wall_limit(u_start), HUGE_VAL).phi;
+        // Autonomous scenes: the direction of u(t) never changes, u0 decides the limit.
+        const bool known = symmetric || dep.status == STATUS_OK;
+        m.phi_wall = known ? closure.at(closure.wall_limit(symmetric ? u0 : dep.u_end), HUGE_VAL).phi : NAN;
     }
     // Whole-bed area average, the dead core (at Phi) included: dA = W e^{-t} dt.
-    const bool integrals_ok = status_success(dep.status);
+    // The integrals need the whole deposition half.
+    const bool integrals_ok = dep.status == STATUS_OK && std::isfinite(u0);
     if (wants.index) {
         const double variance = 2.0 * dep.M2 / fill.area_bed;
         m.index = integrals_ok ? std::sqrt(std::fmax(0.0, variance / (Phi * (1.0 - Phi)))) : NAN;
@@ -315,7 +338,7 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
                 const int vs_status =
                     velocity_ode(*flow, u_of_x, xs.data(), vs.data(), n, options.rtol, &sol.nfev);
                 for (std::size_t k = 0; k < n; ++k) sol.v[idx[k]] = vs[k];
-                if (!status_success(vs_status) && status_success(status)) status = vs_status;
+                status = combine_status(status, vs_status);
             }
         }
         for (std::size_t k = 0; k < n; ++k) sol.R[k] = layer_content(sol.v[k], x[k]);

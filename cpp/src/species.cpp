@@ -23,6 +23,7 @@ struct Rhs {
     double Phi = 0.5;
     std::size_t nfev = 0;
     bool broke = false;          // closure lost its root in [0, 1]
+    bool leaves = false;         // the flow at u = 0 or 1 points out of [0, 1]
 };
 
 // pred7 in t: du/dt = u - phi(u, x(t)); dM1/dt = phi W e^{-t}/2; dM2/dt = (phi-Phi)^2 W e^{-t}/2.
@@ -31,12 +32,22 @@ int species_rhs(double t, const double y[], double dydt[], void* params) {
     ++r.nfev;
     const double u = y[0];
     const double q = r.closure->equal_amplification() ? 0.0 : q_of_t(t, r.side);
-    const ClosurePoint c = r.closure->at(std::fmin(1.0, std::fmax(0.0, u)), q);
+    // Beyond [0, 1] (a stage of a step overshooting a fixed point at 0 or 1) the right-hand
+    // side is continued linearly from the boundary, so that it stays smooth and matches the
+    // Jacobian: clamping would make u = 0 repelling for the implicit steppers.
+    const double u_in = std::fmin(1.0, std::fmax(0.0, u));
+    const ClosurePoint c = r.closure->at(u_in, q);
     if (!c.exists) {
         r.broke = true;
         return GSL_EBADFUNC;
     }
-    dydt[0] = u - c.phi;
+    // At u = 1 (only alpha rolling) a root phi < 1 would deposit beta grains the layer does
+    // not hold (it needs F < 0); likewise at u = 0. The trajectory would leave [0, 1].
+    if ((u_in == 1.0 && 1.0 - c.phi > 1e-12) || (u_in == 0.0 && c.phi > 1e-12)) {
+        r.leaves = true;
+        return GSL_EBADFUNC;
+    }
+    dydt[0] = u - c.phi - (u - u_in) * (std::isfinite(c.dphi_du) ? c.dphi_du : 0.0);
     if (r.fill) {
         const double w = r.fill->weight(abs_x_of_t(t)) * 0.5 * std::exp(-t);
         const double dphi = c.phi - r.Phi;
@@ -59,7 +70,7 @@ int species_jac(double t, const double y[], double* dfdy, double dfdt[], void* p
     }
     // Row-major 3x3: only u drives the system; M1, M2 are quadratures.
     for (int k = 0; k < 9; ++k) dfdy[k] = 0.0;
-    dfdy[0] = 1.0 - c.dphi_du;
+    dfdy[0] = 1.0 - c.dphi_du;  // also beyond [0, 1], where the rhs is continued linearly
     if (r.fill) {
         const double w = r.fill->weight(abs_x_of_t(t)) * 0.5 * std::exp(-t);
         dfdy[3] = c.dphi_du * w;
@@ -71,6 +82,9 @@ int species_jac(double t, const double y[], double* dfdy, double dfdt[], void* p
     return GSL_SUCCESS;
 }
 
+// a_y such that rtol * a_y |y| = 4 DBL_EPSILON |y|.
+double rounding_a_y(double rtol) { return 4.0 * 2.220446049250313e-16 / rtol; }
+
 const gsl_odeiv2_step_type* step_type(Method m) {
     switch (m) {
         case Method::rk8pd: return gsl_odeiv2_step_rk8pd;
@@ -80,6 +94,20 @@ const gsl_odeiv2_step_type* step_type(Method m) {
         case Method::msbdf: return gsl_odeiv2_step_msbdf;
         default: throw std::invalid_argument("method must name an ODE stepper for the species ODE");
     }
+}
+
+// driver_apply, restarted from the last good state when GSL reports a plain failure:
+// the implicit steppers' Newton iteration can give up where the state barely moves
+// (corrections at rounding level look divergent); a fresh start with a small step
+// goes on. Step-limit and no-progress verdicts are final.
+int advance(gsl_odeiv2_driver* d, double* t, double target, double y[]) {
+    int s = gsl_odeiv2_driver_apply(d, t, target, y);
+    for (int retry = 0; retry < 3 && s == GSL_FAILURE; ++retry) {
+        gsl_odeiv2_driver_reset(d);
+        gsl_odeiv2_driver_reset_hstart(d, std::fmax(d->hmin, 1e-6 * (target - *t)));
+        s = gsl_odeiv2_driver_apply(d, t, target, y);
+    }
+    return s;
 }
 
 }  // namespace
@@ -101,12 +129,18 @@ SpeciesIntegrator::SpeciesIntegrator(const OdeOptions& opts) : opts_(opts), impl
     // what the step adds, so the accumulating integrals M1, M2 keep relative accuracy rtol
     // overall (a control relative to |y_i| would allow rtol |M| per step); M2 ~ index^2 gets
     // a smaller floor so that a nearly mixed bed keeps its index digits.
+    // A small a_y keeps the per-step tolerance above the rounding of u near 1 (4 ulp),
+    // where an absolute floor rtol * min(Phi, 1-Phi) could never be met.
     static const double scale_abs[3] = {1.0, 1.0, 1e-4};
     impl_->driver = gsl_odeiv2_driver_alloc_scaled_new(&impl_->sys, step_type(opts.stepper), 1e-3, opts.atol,
-                                                       opts.rtol, 0.0, 1.0, scale_abs);
+                                                       opts.rtol, rounding_a_y(opts.rtol), 1.0, scale_abs);
     if (!impl_->driver) throw std::runtime_error("GSL could not allocate the ODE driver");
     gsl_odeiv2_driver_set_nmax(impl_->driver, opts.nmax);
-    gsl_odeiv2_driver_set_hmin(impl_->driver, opts.hmin);
+    // GSL refuses an hmin above the starting step: start no smaller than hmin.
+    hstart_ = std::fmax(1e-3, opts.hmin);
+    gsl_odeiv2_driver_reset_hstart(impl_->driver, hstart_);
+    if (gsl_odeiv2_driver_set_hmin(impl_->driver, opts.hmin) != GSL_SUCCESS)
+        throw std::invalid_argument("hmin must be >= 0");
 }
 
 SpeciesIntegrator::~SpeciesIntegrator() = default;
@@ -116,43 +150,70 @@ void SpeciesIntegrator::set_tolerances(double rtol, double atol) {
     if (rtol == opts_.rtol && atol == opts_.atol) return;
     opts_.rtol = rtol;
     opts_.atol = atol;
-    gsl_odeiv2_control_init(impl_->driver->c, atol, rtol, 0.0, 1.0);  // as in the constructor
+    gsl_odeiv2_control_init(impl_->driver->c, atol, rtol, rounding_a_y(rtol), 1.0);  // as in the constructor
+}
+
+double SpeciesIntegrator::t_freeze(double Phi) const {
+    return std::fmin(T_WALL, std::log(1e3 / (opts_.rtol * std::fmin(Phi, 1.0 - Phi))));
 }
 
 HalfResult SpeciesIntegrator::integrate(const Closure& closure, double u0, int side,
                                         const double* t_sorted, double* u_out, std::size_t n,
-                                        const Fill* fill, double Phi) {
+                                        const Fill* fill, double Phi, bool to_wall) {
     Impl& im = *impl_;
-    im.rhs = Rhs{&closure, side, fill, Phi, 0, false};
+    im.rhs = Rhs{&closure, side, fill, Phi, 0, false, false};
     gsl_odeiv2_driver_reset(im.driver);
-    gsl_odeiv2_driver_reset_hstart(im.driver, 1e-3);
+    gsl_odeiv2_driver_reset_hstart(im.driver, hstart_);
     double y[3] = {u0, 0.0, 0.0};
     double t = 0.0;
     HalfResult res;
     auto record_failure = [&](int gsl_status, std::size_t from) {
-        if (im.rhs.broke) res.status = STATUS_CLOSURE_BREAKS;
+        res.gsl_status = gsl_status;
+        if (im.rhs.leaves) res.status = STATUS_PROFILE_LEAVES;
+        else if (im.rhs.broke) res.status = STATUS_CLOSURE_BREAKS;
         else if (gsl_status == GSL_EMAXITER) res.status = STATUS_NMAX;
         else if (gsl_status == GSL_ENOPROG) res.status = STATUS_HMIN;
         else res.status = STATUS_ODE_FAILED;
         for (std::size_t k = from; k < n; ++k) u_out[k] = std::numeric_limits<double>::quiet_NaN();
         res.t_stop = t;
     };
+    // Stops: the targets, t_freeze (where the integrals stop), and the end.
+    const double t_int = fill ? t_freeze(Phi) : 0.0;
+    const double t_end = std::fmax(to_wall ? T_WALL : t_int, n ? t_sorted[n - 1] : 0.0);
     std::size_t k = 0;
-    for (; k < n; ++k) {
-        const double target = t_sorted[k];
-        if (target > t) {
-            const int s = gsl_odeiv2_driver_apply(im.driver, &t, target, y);
-            if (s != GSL_SUCCESS) {
-                record_failure(s, k);
-                res.u_end = y[0];
-                res.nfev = im.rhs.nfev;
-                return res;
-            }
+    auto reached = [&](double target) { return !(target > t + 1e-13 * (1.0 + t)); };
+    auto go = [&](double target) -> int {
+        // Targets a few ulp apart (x and -x rounded differently) count as reached: a step
+        // of 1e-17 makes the implicit steppers' Newton iteration fail, and u moves ~1e-17.
+        if (reached(target)) return GSL_SUCCESS;
+        return advance(im.driver, &t, target, y);
+    };
+    auto finish = [&](int s, std::size_t from) -> HalfResult {
+        record_failure(s, from);
+        res.u_end = y[0];
+        res.nfev = im.rhs.nfev;
+        return res;
+    };
+    bool frozen = fill == nullptr;
+    while (true) {
+        const double next_target = k < n ? t_sorted[k] : HUGE_VAL;
+        if (!frozen && t_int <= next_target) {
+            const int s = go(t_int);
+            if (s != GSL_SUCCESS) return finish(s, k);
+            // Past t_int the integrals are constant: drop them from the right-hand side
+            // (the implicit steppers' Newton test misreads their rounding-level changes).
+            im.rhs.fill = nullptr;
+            frozen = true;
+            gsl_odeiv2_driver_reset(im.driver);
+            continue;
         }
-        u_out[k] = std::fmin(1.0, std::fmax(0.0, y[0]));
+        if (k == n) break;
+        const int s = go(next_target);
+        if (s != GSL_SUCCESS) return finish(s, k);
+        u_out[k++] = std::fmin(1.0, std::fmax(0.0, y[0]));
     }
-    if (t < T_WALL) {
-        const int s = gsl_odeiv2_driver_apply(im.driver, &t, T_WALL, y);
+    {
+        const int s = go(t_end);
         if (s != GSL_SUCCESS) record_failure(s, n);
     }
     if (res.status == STATUS_OK) res.t_stop = t;

@@ -12,6 +12,10 @@ const char* status_message(int status) {
             return "the closure has no root in [0, 1] on part of the erosion half (model limit, MODEL.md "
                    "section 2): NaN there, valid=False; the composition-dependent velocity, integrated from "
                    "x = -1 through that region, is undefined (v, R NaN)";
+        case STATUS_PROFILE_LEAVES:
+            return "outside the validity band the closure drives u_alpha out of [0, 1] (it would deposit a "
+                   "species absent from the layer; model limit, MODEL.md section 2): NaN from there on, and "
+                   "metrics that need the whole deposition half are NaN";
         case STATUS_NMAX: return "ODE step limit nmax reached";
         case STATUS_HMIN: return "ODE step size fell below hmin";
         case STATUS_ODE_FAILED: return "the ODE integration failed";

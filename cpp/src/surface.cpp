@@ -133,7 +133,7 @@ SurfaceIntegrals integrals_rougher(double s, double y0, const Fill& fill, double
     int it = 0;
     const double y_wall = surface_logit(s, y0, T_WALL, &it);          // past T_WALL: nothing adds
     const double y_tail = std::log(1e-22 * std::min(1.0, Phi) / s);   // below: phi < 1e-22 Phi
-    const double y_lo = std::max(y_wall, y_tail);
+    const double y_lo = std::max(y_wall, std::min(y_tail, y0));
     const double V = std::sqrt(std::max(0.0, y0 - y_lo));
     YIntegrand P{s, r, y0, softplus(y0), std::exp(y0), Phi, &fill, false};
     gsl_function F{y_integrand, &P};
@@ -144,7 +144,8 @@ SurfaceIntegrals integrals_rougher(double s, double y0, const Fill& fill, double
         st |= adaptive(&F, 0.0, V, eps2, ws, limit, &out.M2);
         if (y_tail > y_wall) {
             // Tail: phi = 0, so M2 gains Phi^2 int_{x_c}^1 x W dx (exact antiderivative).
-            const double t_c = r * (y0 - y_tail) + P.sp0 - softplus(y_tail);
+            const double y_c = std::min(y_tail, y0);
+            const double t_c = r * (y0 - y_c) + P.sp0 - softplus(y_c);
             const double x_c = abs_x_of_t(t_c), c = fill.cot_beta;
             out.M2 += Phi * Phi * (weight_antiderivative(1.0, c) - weight_antiderivative(x_c, c));
         }
@@ -157,7 +158,14 @@ SurfaceIntegrals integrals_rougher(double s, double y0, const Fill& fill, double
 }  // namespace
 
 SurfaceIntegrals surface_integrals(double s, double y0, const Fill& fill, double Phi, bool want_M1, bool want_M2,
-                                   double rtol, gsl_integration_workspace* ws, std::size_t limit) {
+                                   double rtol, gsl_integration_workspace* ws, std::size_t limit, double u0) {
+    if (s == 1.0) {
+        if (!(u0 >= 0.0)) u0 = sigmoid(y0);
+        SurfaceIntegrals same;
+        same.M1 = u0 * fill.area_circ / 2;
+        same.M2 = (u0 - Phi) * (u0 - Phi) * fill.area_circ / 2;
+        return same;
+    }
     if (s >= 1.0) return integrals_rougher(s, y0, fill, Phi, want_M1, want_M2, rtol, ws, limit);
     // Species beta obeys pred8 with 1/s; (phi_b - (1-Phi))^2 = (phi_a - Phi)^2.
     SurfaceIntegrals b = integrals_rougher(1.0 / s, -y0, fill, 1.0 - Phi, want_M1, want_M2, rtol, ws, limit);

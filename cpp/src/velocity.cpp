@@ -28,11 +28,18 @@ void validate(const Flow& f) {
     for (double mu : {f.mu_a, f.mu_b})
         if (!(std::isfinite(mu) && mu >= 0)) bad("mu must be a finite number >= 0", mu);
     if (!(std::isfinite(f.lam) && f.lam >= 0)) bad("lam must be a finite number >= 0", f.lam);
-    // C(u) must be positive at every composition, else the layer does not flow
-    // (tan theta_r <= mu). tan is convex, so check a fine grid, not only the ends.
-    for (int k = 0; k <= 200; ++k) {
-        const double u = k / 200.0;
-        if (!(f.C(u) > 0))
+    // C(u) > 0 at every composition, else the layer does not flow (tan theta_r <= mu).
+    // h(u) = tan(theta(u)) - mu(u) is convex (tan is convex on (0, pi/2), mu linear): its
+    // minimum, found by golden section, decides.
+    auto h = [&f](double u) { return std::tan(f.theta_a * u + f.theta_b * (1 - u)) - (f.mu_a * u + f.mu_b * (1 - u)); };
+    double lo = 0.0, hi = 1.0;
+    const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+    for (int it = 0; it < 200 && hi - lo > 1e-15; ++it) {
+        const double a = hi - g * (hi - lo), b = lo + g * (hi - lo);
+        if (h(a) < h(b)) hi = b; else lo = a;
+    }
+    for (double u : {0.0, 1.0, 0.5 * (lo + hi)}) {
+        if (!(h(u) > 0) || !(f.C(u) > 0))
             throw std::invalid_argument(
                 "flow: C = g (sin theta_r - mu cos theta_r) must be > 0, i.e. tan(theta_r) > mu, at every "
                 "composition (the layer does not flow otherwise); got C = " + std::to_string(f.C(u)) +
@@ -42,7 +49,9 @@ void validate(const Flow& f) {
 
 double velocity_closed_form(double C, double lam, double x) {
     const double one_plus_x = 1.0 + x;
-    if (lam == 0.0) return std::sqrt(2.0 * C * one_plus_x);
+    const double z = 2.0 * lam * one_plus_x;
+    // Series where z is tiny (also keeps a subnormal z from losing digits): 1 - z/2 + z^2/6.
+    if (z < 1e-5) return std::sqrt(2.0 * C * one_plus_x * (1.0 - z / 2 + z * z / 6));
     // v^2 = -(C/lam) expm1(-2 lam (1+x)): exact as lam -> 0, C/lam as lam -> infinity.
     return std::sqrt(-C * std::expm1(-2.0 * lam * one_plus_x) / lam);
 }
@@ -59,19 +68,23 @@ struct VelocityRhs {
     std::size_t nfev = 0;
 };
 
-// final5 with vR = (1-x^2)/2: d(v^2)/dx = 2 C(u(x)) - 2 lam v^2.
-int v2_rhs(double x, const double y[], double dydx[], void* params) {
+// final5 with vR = (1-x^2)/2: d(v^2)/dx = 2 C(u(x)) - 2 lam v^2, written in
+// sigma = ln(1+x) (x = -1 + e^sigma): d(v^2)/dsigma = e^sigma (2 C - 2 lam v^2). Near the
+// upper end v^2 ~ 2 C (1+x) and u(x) may approach its limit only like 1/ln(1+x)
+// (percolation): smooth in sigma, singular in x.
+int v2_rhs(double sigma, const double y[], double dyds[], void* params) {
     auto& r = *static_cast<VelocityRhs*>(params);
     ++r.nfev;
-    const double u = (*r.u_of_x)(x);
+    const double e = std::exp(sigma);
+    const double u = (*r.u_of_x)(-1.0 + e);
     if (!std::isfinite(u)) return GSL_EBADFUNC;
-    dydx[0] = 2.0 * r.flow->C(u) - 2.0 * r.flow->lam * y[0];
+    dyds[0] = e * (2.0 * r.flow->C(u) - 2.0 * r.flow->lam * y[0]);
     return GSL_SUCCESS;
 }
 
-int v2_jac(double, const double[], double* dfdy, double dfdt[], void* params) {
+int v2_jac(double sigma, const double[], double* dfdy, double dfdt[], void* params) {
     auto& r = *static_cast<VelocityRhs*>(params);
-    dfdy[0] = -2.0 * r.flow->lam;
+    dfdy[0] = -2.0 * r.flow->lam * std::exp(sigma);
     dfdt[0] = 0.0;
     return GSL_SUCCESS;
 }
@@ -85,16 +98,20 @@ int velocity_ode(const Flow& flow, const std::function<double(double)>& u_of_x, 
     gsl_odeiv2_system sys{v2_rhs, v2_jac, 1, &r};
     // Large lam makes the equation stiff (rate 2 lam): BDF with the exact Jacobian.
     const gsl_odeiv2_step_type* T = flow.lam > 50.0 ? gsl_odeiv2_step_msbdf : gsl_odeiv2_step_rk8pd;
-    const double scale = flow.C(0.5) / std::fmax(1.0, flow.lam);  // size of v^2
-    gsl_odeiv2_driver* d = gsl_odeiv2_driver_alloc_y_new(&sys, T, 1e-6, rtol * scale, rtol);
+    // Relative control: v^2 -> 0 at x = -1 and must keep its digits there.
+    gsl_odeiv2_driver* d = gsl_odeiv2_driver_alloc_standard_new(&sys, T, 1e-2, 1e-300, rtol, 1.0, 1.0);
     if (!d) return STATUS_VELOCITY_FAILED;
     gsl_odeiv2_driver_set_nmax(d, 1000000);
-    gsl_odeiv2_driver_set_hmin(d, 1e-15);
-    double x = -1.0, y[1] = {0.0};
+    gsl_odeiv2_driver_set_hmin(d, 1e-12);
+    // Start at 1+x = 1e-300 with v^2 = 2 C (1+x): what the first 1e-300 adds is far below
+    // any v^2 at a representable x > -1.
+    double sigma = std::log(1e-300);
+    double y[1] = {2.0 * flow.C(u_of_x(-1.0 + 1e-300)) * 1e-300};
     int status = STATUS_OK;
     for (std::size_t k = 0; k < n; ++k) {
-        if (x_sorted[k] > x) {
-            const int s = gsl_odeiv2_driver_apply(d, &x, x_sorted[k], y);
+        const double target = std::log1p(x_sorted[k]);  // 1 + x is exact near x = -1
+        if (target > sigma) {
+            const int s = gsl_odeiv2_driver_apply(d, &sigma, target, y);
             if (s != GSL_SUCCESS) {
                 status = STATUS_VELOCITY_FAILED;
                 for (; k < n; ++k) v_out[k] = NAN;

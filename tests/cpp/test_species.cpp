@@ -62,7 +62,7 @@ TEST_CASE("SpeciesIntegrator on the surface scene matches pred8 for every steppe
                 for (int side : {+1, -1}) {
                     std::vector<double> u(T_TARGETS.size(), -1.0);
                     const HalfResult r =
-                        integ.integrate(cl, u0, side, T_TARGETS.data(), u.data(), u.size(), nullptr, 0.5);
+                        integ.integrate(cl, u0, side, T_TARGETS.data(), u.data(), u.size(), nullptr, 0.5, /*to_wall=*/true);
                     CAPTURE(method_name(m), s, u0, side, r.status);
                     REQUIRE(r.status == STATUS_OK);
                     CHECK(r.t_stop == T_WALL);
@@ -95,7 +95,7 @@ TEST_CASE("implicit steppers on stiff surface scenes match pred8", "[species]") 
         const std::vector<double> t = {1e-5, 1e-4, 3e-4, 1e-3, 3e-3, 0.01, 0.03, 1.0};
         std::vector<double> u(t.size());
         const double u0 = 0.6;
-        const HalfResult r = integ.integrate(cl, u0, +1, t.data(), u.data(), t.size(), nullptr, 0.5);
+        const HalfResult r = integ.integrate(cl, u0, +1, t.data(), u.data(), t.size(), nullptr, 0.5, /*to_wall=*/true);
         CAPTURE(method_name(m), s, r.status, r.nfev);
         REQUIRE(r.status == STATUS_OK);
         for (std::size_t k = 0; k < t.size(); ++k) {
@@ -127,7 +127,7 @@ TEST_CASE("half fill: M1 = (pi/4) u0 exactly, in every scene (u(0)/2 = int phi x
         for (const Scene& sc : scenes) {
             const Closure cl(sc.m);
             for (double u0 : {0.1, 0.5, 0.8}) {
-                const HalfResult r = integ.integrate(cl, u0, +1, nullptr, nullptr, 0, &half, u0);
+                const HalfResult r = integ.integrate(cl, u0, +1, nullptr, nullptr, 0, &half, u0, /*to_wall=*/true);
                 CAPTURE(method_name(m), sc.name, u0, r.status, r.M1, M_PI / 4 * u0);
                 REQUIRE(r.status == STATUS_OK);
                 CHECK(r.t_stop == T_WALL);
@@ -148,9 +148,9 @@ TEST_CASE("relabelling the species: size scene (theta, u0) and (-theta, 1-u0) gi
         for (double u0 : {0.05, 0.5, 0.8}) {
             const Closure a(size_scene(th)), b(size_scene(-th));
             std::vector<double> ua(T_TARGETS.size()), ub(T_TARGETS.size());
-            const HalfResult ra = integ.integrate(a, u0, +1, T_TARGETS.data(), ua.data(), ua.size(), &half, u0);
+            const HalfResult ra = integ.integrate(a, u0, +1, T_TARGETS.data(), ua.data(), ua.size(), &half, u0, /*to_wall=*/true);
             const HalfResult rb =
-                integ.integrate(b, 1 - u0, +1, T_TARGETS.data(), ub.data(), ub.size(), &half, 1 - u0);
+                integ.integrate(b, 1 - u0, +1, T_TARGETS.data(), ub.data(), ub.size(), &half, 1 - u0, /*to_wall=*/true);
             CAPTURE(th, u0, ra.status, ra.t_stop, rb.status, rb.t_stop);
             CHECK(ra.status == STATUS_OK);
             CHECK(rb.status == STATUS_OK);
@@ -173,7 +173,7 @@ TEST_CASE("percolation is autonomous: int_{u(t)}^{u0} du / (phi - u) = t", "[spe
         std::vector<double> u(t.size());
         SpeciesIntegrator integ(options(p > 5 ? Method::msbdf : Method::rk8pd, 1e-11, 1e-14));
         const double u0 = 0.5;
-        const HalfResult r = integ.integrate(cl, u0, +1, t.data(), u.data(), t.size(), nullptr, 0.5);
+        const HalfResult r = integ.integrate(cl, u0, +1, t.data(), u.data(), t.size(), nullptr, 0.5, /*to_wall=*/true);
         REQUIRE(r.status == STATUS_OK);
         for (std::size_t k = 0; k < t.size(); ++k) {
             const double elapsed = ref::integrate(
@@ -243,9 +243,9 @@ TEST_CASE("SpeciesIntegrator is reusable: the same point twice gives the same an
     const Fill fill = make_fill(0.3);
     const Closure a(surface(4.0)), b(size_scene(0.25));
     std::vector<double> u1(T_TARGETS.size()), u2(T_TARGETS.size()), junk(T_TARGETS.size());
-    const HalfResult r1 = integ.integrate(a, 0.4, +1, T_TARGETS.data(), u1.data(), u1.size(), &fill, 0.4);
-    integ.integrate(b, 0.7, -1, T_TARGETS.data(), junk.data(), junk.size(), nullptr, 0.7);
-    const HalfResult r2 = integ.integrate(a, 0.4, +1, T_TARGETS.data(), u2.data(), u2.size(), &fill, 0.4);
+    const HalfResult r1 = integ.integrate(a, 0.4, +1, T_TARGETS.data(), u1.data(), u1.size(), &fill, 0.4, /*to_wall=*/true);
+    integ.integrate(b, 0.7, -1, T_TARGETS.data(), junk.data(), junk.size(), nullptr, 0.7, /*to_wall=*/true);
+    const HalfResult r2 = integ.integrate(a, 0.4, +1, T_TARGETS.data(), u2.data(), u2.size(), &fill, 0.4, /*to_wall=*/true);
     REQUIRE(r1.status == STATUS_OK);
     REQUIRE(r2.status == STATUS_OK);
     CHECK(r1.M1 == r2.M1);
@@ -259,7 +259,7 @@ TEST_CASE("erosion half of the size scene: a closure break is reported, NaN past
     const Closure cl(size_scene(0.3));
     SpeciesIntegrator integ(options(Method::rk8pd, 1e-9, 1e-11));
     std::vector<double> u(T_TARGETS.size(), -1.0);
-    const HalfResult r = integ.integrate(cl, 0.5, -1, T_TARGETS.data(), u.data(), u.size(), nullptr, 0.5);
+    const HalfResult r = integ.integrate(cl, 0.5, -1, T_TARGETS.data(), u.data(), u.size(), nullptr, 0.5, /*to_wall=*/true);
     CAPTURE(r.status, r.t_stop);
     REQUIRE(status_success(r.status));
     if (r.status > 0) {  // a model limit (closure break, profile leaving [0, 1]): NaN past it
@@ -278,7 +278,7 @@ TEST_CASE("erosion half of the size scene: a closure break is reported, NaN past
         for (double v : u) CHECK((v >= 0.0 && v <= 1.0));
     }
     // The deposition half of the same scene runs to the wall.
-    const HalfResult d = integ.integrate(cl, 0.5, +1, T_TARGETS.data(), u.data(), u.size(), nullptr, 0.5);
+    const HalfResult d = integ.integrate(cl, 0.5, +1, T_TARGETS.data(), u.data(), u.size(), nullptr, 0.5, /*to_wall=*/true);
     CHECK(d.status == STATUS_OK);
     CHECK(d.t_stop == T_WALL);
 }
@@ -290,7 +290,7 @@ TEST_CASE("an absurd step limit nmax = 1 returns STATUS_NMAX, not an abort", "[s
     const Closure cl(surface(3.0));
     std::vector<double> u(T_TARGETS.size(), -1.0);
     const Fill fill = make_fill(0.5);
-    const HalfResult r = integ.integrate(cl, 0.5, +1, T_TARGETS.data(), u.data(), u.size(), &fill, 0.5);
+    const HalfResult r = integ.integrate(cl, 0.5, +1, T_TARGETS.data(), u.data(), u.size(), &fill, 0.5, /*to_wall=*/true);
     CHECK(r.status == STATUS_NMAX);
     CHECK_FALSE(status_success(r.status));
     CHECK(r.t_stop < T_WALL);
@@ -308,7 +308,7 @@ TEST_CASE("hmin is honoured: a stiff surface scene on an explicit stepper stops 
         o.hmin = hmin;
         SpeciesIntegrator integ(o);
         std::vector<double> u(T_TARGETS.size());
-        const HalfResult r = integ.integrate(cl, 0.5, +1, T_TARGETS.data(), u.data(), u.size(), nullptr, 0.5);
+        const HalfResult r = integ.integrate(cl, 0.5, +1, T_TARGETS.data(), u.data(), u.size(), nullptr, 0.5, /*to_wall=*/true);
         CAPTURE(hmin, r.status, r.nfev, r.t_stop);
         CHECK(r.status == STATUS_HMIN);
     }

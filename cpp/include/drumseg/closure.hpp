@@ -36,6 +36,8 @@ public:
     bool equal_amplification() const { return equal_amplification_; }
     // Equal amplification and no percolation: pred8 holds with s = c_a / c_b.
     bool surface_closed_form() const { return equal_amplification_ && m_.p == 0.0; }
+    // Indistinguishable species (pred10): phi = u exactly, u = Phi everywhere.
+    bool identical() const { return surface_closed_form() && m_.c_a == m_.c_b; }
     double surface_ratio() const { return m_.c_a / m_.c_b; }
 
     // phi, dphi/du and F at (u, q). q = +-infinity gives the limit x -> +-1.

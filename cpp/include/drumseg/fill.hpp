@@ -18,8 +18,9 @@ struct Fill {
     double area_dead = 0.0;       // dead core radius |cot beta| for f > 1/2
     double area_circ = M_PI / 2;  // circulating part = area_bed - area_dead
 
-    // Angle W(x) of a streamline that leaves the surface at x in [0, 1].
-    double weight(double x) const { return std::atan2(x, cot_beta); }
+    // Angle W(x) of a streamline that leaves the surface at x in [0, 1]. At half fill it
+    // is pi/2 for every x, x = 0 included (atan2(0, 0) would give 0 there: a jump).
+    double weight(double x) const { return f == 0.5 ? M_PI / 2 : std::atan2(x, cot_beta); }
     bool half() const { return f == 0.5; }
 };
 

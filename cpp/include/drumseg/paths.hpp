@@ -23,9 +23,10 @@ public:
     virtual ~SpeciesPath() = default;
     // u at the n ascending t_sorted on the half `side` from u(0) = u0; the integrals
     // M1, M2 (relative to Phi) named by `integrals` (the ODE carries both at once).
+    // to_wall: also integrate on to T_WALL so that u_end is u at the wall.
     virtual HalfResult half(const Closure& closure, double u0, int side, const double* t_sorted,
                             double* u_out, std::size_t n, const Fill& fill, double Phi,
-                            unsigned integrals) = 0;
+                            unsigned integrals, bool to_wall = false) = 0;
     // Per point: the absolute tolerance scales with min(Phi, 1-Phi).
     virtual void set_tolerances(double rtol, double atol) = 0;
     // du/dt at (t, u) on the half `side`: u - phi.

@@ -32,6 +32,7 @@ struct HalfResult {
     double u_end = 0.0;    // u at t_stop
     double M1 = 0.0, M2 = 0.0;
     std::size_t nfev = 0;  // right-hand-side evaluations
+    int gsl_status = 0;    // GSL's code where the integration stopped (0: it did not)
 };
 
 // Owns one GSL driver: reuse it across points (one per thread); not thread-safe.
@@ -47,14 +48,19 @@ public:
 
     // Integrate the half `side` (+1 deposition, -1 erosion) from u(0) = u0 to each
     // of the n ascending targets t_sorted (writing u there; NaN past a closure
-    // failure) and then on to T_WALL. The integrals are carried when `fill` is
-    // given (deposition half only), relative to composition Phi.
+    // failure), and on to T_WALL when `to_wall` (u_end is then u at the wall). The
+    // integrals are carried when `fill` is given (deposition half only), relative to
+    // composition Phi, up to t_freeze(), past which they cannot change by rtol.
     HalfResult integrate(const Closure& closure, double u0, int side, const double* t_sorted,
-                         double* u_out, std::size_t n, const Fill* fill, double Phi);
+                         double* u_out, std::size_t n, const Fill* fill, double Phi, bool to_wall);
+    // ln(1e3 / (rtol min(Phi, 1-Phi))), at most T_WALL: the integrands (<= pi e^{-t}/2)
+    // add less than 1e-3 rtol of the integrals past it.
+    double t_freeze(double Phi) const;
 
 private:
     struct Impl;
     OdeOptions opts_;
+    double hstart_ = 1e-3;
     std::unique_ptr<Impl> impl_;
 };
 

@@ -34,7 +34,10 @@ struct SurfaceIntegrals {
 // behaviour of W at x = 0), with the tail u -> 0 (phi = 0, phi - Phi = -Phi)
 // integrated exactly. For |s - 1| < 1e-3 the map y -> t loses digits; there the
 // quadrature runs in t with pred8 solved at each node.
+// y0 = logit(u(0)). s == 1 (identical species) is exact: phi = u0 everywhere, with u0
+// given exactly when known (else sigmoid(y0)).
 SurfaceIntegrals surface_integrals(double s, double y0, const Fill& fill, double Phi, bool want_M1, bool want_M2,
-                                   double rtol, gsl_integration_workspace* ws, std::size_t limit);
+                                   double rtol, gsl_integration_workspace* ws, std::size_t limit,
+                                   double u0 = -1.0);
 
 }  // namespace drumseg
