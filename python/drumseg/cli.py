@@ -116,7 +116,9 @@ def _run_figures(args) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     paths = list(figures.make_figures(args.out))
     if args.map_points > 0:
-        paths += list(figures.make_map(args.out, n=args.map_points)) if hasattr(figures, "make_map") else []
+        from .maps import make_maps
+
+        paths += make_maps(args.out, n=args.map_points)
     print(f"wrote {len(paths)} files to {args.out.resolve()}:")
     for p in paths:
         print(f"  {p}")
