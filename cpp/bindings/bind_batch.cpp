@@ -27,7 +27,12 @@ void bind_batch(py::module_& m) {
             py::ssize_t n = -1;
             for (const char* name : names) {
                 if (!columns.contains(name)) throw std::invalid_argument(std::string("missing column '") + name + "'");
-                Column c = py::cast<Column>(columns[name]);
+                py::object obj = columns[name];
+                py::array probe = py::array::ensure(obj);
+                if (!probe || !(probe.dtype().kind() == 'f' || probe.dtype().kind() == 'i' ||
+                                probe.dtype().kind() == 'u' || probe.dtype().kind() == 'b'))
+                    throw std::invalid_argument(std::string(name) + " must be a 1-D array of real numbers");
+                Column c = py::cast<Column>(obj);
                 if (c.ndim() != 1) throw std::invalid_argument(std::string(name) + " must be a 1-D array");
                 if (n < 0) n = c.size();
                 if (c.size() != n)

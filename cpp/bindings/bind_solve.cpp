@@ -45,6 +45,7 @@ void bind_solve(py::module_& m) {
             d["u_alpha"] = to_array(s.u_alpha);
             d["phi_alpha"] = to_array(s.phi_alpha);
             d["F"] = to_array(s.F);
+            d["psi"] = to_array(s.psi);
             py::array_t<bool> valid(s.valid.size());
             for (std::size_t k = 0; k < s.valid.size(); ++k) valid.mutable_data()[k] = s.valid[k] != 0;
             d["valid"] = valid;

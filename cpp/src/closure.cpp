@@ -129,7 +129,11 @@ ClosurePoint Closure::at(double u, double q) const {
     if (std::isinf(q)) {
         r.F = q > 0 ? -HUGE_VAL : HUGE_VAL;
     } else {
-        r.F = (m.a * c.P - q * c.sigma) / (m.a * (Q * c.sigma + c.P));
+        const double N = m.a * c.P - q * c.sigma;        // sigma (a P - q)
+        const double M = (m.a * Q + q) * c.sigma;        // sigma (a Q + q)
+        r.F = N / (N + M);
+        r.valid = r.exists && N > 0 && M > 0;
+        if (r.valid) r.psi = std::log(N) - std::log(M);
     }
     return r;
 }

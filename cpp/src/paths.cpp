@@ -60,6 +60,7 @@ public:
             const SurfaceIntegrals I = surface_integrals(s_, y0_, fill, Phi, integrals & LOADING_M1,
                                                          integrals & INDEX_M2, opts_.rtol, ws_, LIMIT, u0);
             res.M1 = I.M1;
+            res.M1c = I.M1c;
             res.M2 = I.M2;
             res.status = I.status;
             iterations_ += static_cast<int>(I.nfev);

@@ -67,13 +67,22 @@ struct Shooting {
     int status = STATUS_OK;
 };
 
+// Relative excess of the minority species in the circulating bed: its own integral when
+// alpha is the majority (1 - Phi carries the digits there), so increasing in u0 either way.
+double loading_excess_of(const HalfResult& r, double Phi, const Fill& fill) {
+    const double half_area = fill.area_circ / 2;
+    if (Phi <= 0.5) return (r.M1 - Phi * half_area) / (Phi * half_area);
+    const double Phi_c = 1.0 - Phi;
+    return -(r.M1c - Phi_c * half_area) / (Phi_c * half_area);
+}
+
 double loading_excess(double y0, void* params) {
     auto& s = *static_cast<Shooting*>(params);
     const HalfResult r = s.path->half(*s.closure, sigmoid(y0), +1, nullptr, nullptr, 0, *s.fill, s.Phi, LOADING_M1);
     s.nfev += r.nfev;
     // An unphysical deposition half has no loading: the root solve cannot succeed.
     if (r.status != STATUS_OK) s.status = combine_status(s.status, r.status);
-    return (r.M1 - s.Phi * s.fill->area_circ / 2) / (std::fmin(s.Phi, 1 - s.Phi) * s.fill->area_circ / 2);
+    return loading_excess_of(r, s.Phi, *s.fill);
 }
 
 // Bracketed Brent solve on y0 = logit(u0), starting around logit(Phi).
@@ -211,6 +220,7 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
             sol.u_alpha.assign(n, NAN);
             sol.phi_alpha.assign(n, NAN);
             sol.F.assign(n, NAN);
+            sol.psi.assign(n, NAN);
             sol.valid.assign(n, 0);
             if (flow) sol.v.assign(n, NAN), sol.R.assign(n, NAN);
             Metrics& m = sol.metrics;
@@ -257,6 +267,7 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
     sol.u_alpha.assign(n, NAN);
     sol.phi_alpha.assign(n, NAN);
     sol.F.assign(n, NAN);
+    sol.psi.assign(n, NAN);
     sol.valid.assign(n, 0);
     auto fill_point = [&](std::size_t k, double u) {
         if (!std::isfinite(u)) return;
@@ -265,7 +276,8 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
         if (!c.exists) return;
         sol.phi_alpha[k] = c.phi;
         sol.F[k] = c.F;
-        sol.valid[k] = c.F > 0.0 && c.F < 1.0;
+        sol.psi[k] = c.psi;
+        sol.valid[k] = c.valid;
     };
     for (std::size_t j = 0; j < n_dep; ++j) fill_point(at_dep[j], u_dep[j]);
     for (std::size_t j = 0; j < n_ero; ++j) fill_point(at_ero[j], u_ero[j]);
@@ -287,7 +299,12 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
         m.index = integrals_ok ? std::sqrt(std::fmax(0.0, variance / (Phi * (1.0 - Phi)))) : NAN;
         m.lacey = 1.0 - m.index * m.index;
     }
-    if (wants.loading) m.loading_residual = integrals_ok ? dep.M1 / (fill.area_circ / 2) - Phi : NAN;
+    // Mean composition of the circulating bed minus Phi, from the minority's integral.
+    if (wants.loading) {
+        const double mean_excess = Phi <= 0.5 ? dep.M1 / (fill.area_circ / 2) - Phi
+                                              : (1.0 - Phi) - dep.M1c / (fill.area_circ / 2);
+        m.loading_residual = integrals_ok ? mean_excess : NAN;
+    }
     if (asymmetric_metric) {
         double worst = 0.0;
         for (std::size_t j = 0; j < t_asym.size(); ++j) {
@@ -296,7 +313,7 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
             const double q = q_of_t(t_asym[j], +1);
             const ClosurePoint cp = closure.at(up, q), cm = closure.at(um, -q);
             if (!cp.exists || !cm.exists) continue;
-            if (!(cp.F > 0 && cp.F < 1 && cm.F > 0 && cm.F < 1)) continue;
+            if (!(cp.valid && cm.valid)) continue;
             worst = std::fmax(worst, std::fabs(cp.phi - cm.phi));
         }
         m.asymmetry = worst;

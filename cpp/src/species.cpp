@@ -154,7 +154,7 @@ void SpeciesIntegrator::set_tolerances(double rtol, double atol) {
 }
 
 double SpeciesIntegrator::t_freeze(double Phi) const {
-    return std::fmin(T_WALL, std::log(1e3 / (opts_.rtol * std::fmin(Phi, 1.0 - Phi))));
+    return std::fmin(t_bed_end(Phi), std::log(1e3 / (opts_.rtol * std::fmin(Phi, 1.0 - Phi))));
 }
 
 HalfResult SpeciesIntegrator::integrate(const Closure& closure, double u0, int side,
@@ -220,6 +220,7 @@ HalfResult SpeciesIntegrator::integrate(const Closure& closure, double u0, int s
     res.u_end = std::fmin(1.0, std::fmax(0.0, y[0]));
     res.M1 = y[1];
     res.M2 = y[2];
+    res.M1c = fill ? fill->area_circ / 2 - y[1] : 0.0;
     res.nfev = im.rhs.nfev;
     return res;
 }

@@ -19,32 +19,36 @@ __all__ = ["Mixture", "Drum", "Flow"]
 Number = Union[int, float]
 
 
-def _finite(value, name: str) -> float:
+def _finite(value, name: str, allowed: str = "a finite real number") -> float:
+    """float(value), or a ValueError naming the parameter and what it may be."""
+    if isinstance(value, (bool, complex)) or isinstance(value, str):
+        raise ValueError(f"{name} must be {allowed}, got {value!r}")
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number, got {value!r}") from None
+        raise ValueError(f"{name} must be {allowed}, got {value!r}") from None
     if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite, got {v}")
+        raise ValueError(f"{name} must be {allowed}, got {v}")
     return v
 
 
 def _positive(value, name: str) -> float:
-    v = _finite(value, name)
+    v = _finite(value, name, "a finite number > 0")
     if not v > 0:
-        raise ValueError(f"{name} must be > 0, got {v}")
+        raise ValueError(f"{name} must be a finite number > 0, got {v}")
     return v
 
 
-def _pair(value, name: str) -> Tuple[float, float]:
+def _pair(value, name: str, allowed: str) -> Tuple[float, float]:
     """A number for both species, or a pair (alpha, beta)."""
-    if isinstance(value, (int, float)):
-        return (float(value), float(value))
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        v = _finite(value, name, allowed)
+        return (v, v)
     try:
         a, b = value
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number or a pair (alpha, beta), got {value!r}") from None
-    return (_finite(a, name), _finite(b, name))
+        raise ValueError(f"{name} must be a number or a pair (alpha, beta), each {allowed}, got {value!r}") from None
+    return (_finite(a, name, allowed), _finite(b, name, allowed))
 
 
 @dataclass(frozen=True)
@@ -85,7 +89,7 @@ class Mixture:
         gc = (_positive(c_a, "gamma_c[0]"), _positive(c_b, "gamma_c[1]"))
         object.__setattr__(self, "gamma_a", ((ga[0], ga[1]), (ga[2], ga[3])))
         object.__setattr__(self, "gamma_c", gc)
-        object.__setattr__(self, "p", _finite(self.p, "p"))
+        object.__setattr__(self, "p", _finite(self.p, "p", "a finite number"))
         object.__setattr__(self, "a", _positive(self.a, "a"))
 
     # -- the paper's scenes -------------------------------------------------
@@ -112,7 +116,7 @@ class Mixture:
 
         Species beta is the larger for theta > 0. theta must be in (-1, 1).
         """
-        theta = _finite(theta, "theta")
+        theta = _finite(theta, "theta", "a finite number in (-1, 1)")
         if not -1.0 < theta < 1.0:
             raise ValueError(f"theta must be in (-1, 1) so that every amplification stays > 0, got {theta}")
         g = _positive(gamma_a, "gamma_a")
@@ -125,7 +129,7 @@ class Mixture:
 
         Species alpha is the smaller for p > 0 and gathers in the core (MODEL.md erratum 3).
         """
-        p = _finite(p, "p")
+        p = _finite(p, "p", "a finite number")
         g = _positive(gamma_a, "gamma_a")
         c = _positive(gamma_c, "gamma_c")
         return cls(((g, g), (g, g)), (c, c), p=p, scene="percolation", params={"p": p})
@@ -160,7 +164,7 @@ class Drum:
     fill: float = 0.5
 
     def __post_init__(self):
-        f = _finite(self.fill, "fill")
+        f = _finite(self.fill, "fill", "in (0, 1) (filled fraction of the cross-section)")
         if not 0.0 < f < 1.0:
             raise ValueError(f"fill must be in (0, 1) (filled fraction of the cross-section), got {f}")
         object.__setattr__(self, "fill", f)
@@ -195,10 +199,10 @@ class Flow:
     lam: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "g", _finite(self.g, "g"))
-        object.__setattr__(self, "theta_r", _pair(self.theta_r, "theta_r"))
-        object.__setattr__(self, "mu", _pair(self.mu, "mu"))
-        object.__setattr__(self, "lam", _finite(self.lam, "lam"))
+        object.__setattr__(self, "g", _finite(self.g, "g", "a finite number > 0"))
+        object.__setattr__(self, "theta_r", _pair(self.theta_r, "theta_r", "in (0, pi/2) radians"))
+        object.__setattr__(self, "mu", _pair(self.mu, "mu", "a finite number >= 0"))
+        object.__setattr__(self, "lam", _finite(self.lam, "lam", "a finite number >= 0"))
         self.to_core()  # validates ranges and C > 0 in C++
 
     def to_core(self) -> "_core.Flow":

@@ -26,7 +26,8 @@ class Solution:
     Profiles are arrays over ``x``; ``u_*`` in the active layer, ``phi_*`` in the
     passive layer at the interface (the bed composition on the streamline that
     leaves the surface at +x is ``phi_alpha(+x)``). ``valid`` is True where the
-    slope function F = f^a lies in (0, 1). Where the closure has no root (part of
+    slope function F = f^a lies in (0, 1), where psi = ln(F/(1-F)) (e17) is the slope (NaN
+    outside). Where the closure has no root (part of
     the erosion half in asymmetric scenes) the profile is NaN, valid is False and
     ``message`` says so.
     """
@@ -35,6 +36,7 @@ class Solution:
     u_alpha: np.ndarray
     phi_alpha: np.ndarray
     F: np.ndarray
+    psi: np.ndarray
     valid: np.ndarray
     v: Optional[np.ndarray]
     R: Optional[np.ndarray]
@@ -63,12 +65,6 @@ class Solution:
     @property
     def phi_beta(self) -> np.ndarray:
         return 1.0 - self.phi_alpha
-
-    @property
-    def psi(self) -> np.ndarray:
-        """Slope psi = ln(F / (1-F)) (e17); NaN outside the validity band."""
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return np.where(self.valid, np.log(self.F) - np.log1p(-self.F), np.nan)
 
     def metrics(self) -> dict:
         """The scalar metrics as a dict."""
@@ -147,9 +143,18 @@ def solve(mixture: Mixture, Phi: float, drum: Drum = Drum(), flow: Optional[Flow
         raise ValueError(f"method must be a string, got {method!r}")
     Phi = _check_Phi(Phi)
     rtol = _check_rtol(rtol)
-    xs = default_x() if x is None else np.asarray(x, dtype=np.float64)
+    if x is None:
+        xs = default_x()
+    else:
+        try:
+            arr = np.asarray(x)
+        except (TypeError, ValueError):
+            raise ValueError(f"x must be a number or a 1-D array of real numbers in (-1, 1), got {x!r}") from None
+        if arr.dtype.kind not in "biuf":
+            raise ValueError(f"x must be a number or a 1-D array of real numbers in (-1, 1), got {x!r}")
+        xs = np.atleast_1d(arr.astype(np.float64))
     if xs.ndim != 1:
-        raise ValueError(f"x must be a scalar or a 1-D array, got shape {xs.shape}")
+        raise ValueError(f"x must be a number or a 1-D array, got shape {xs.shape}")
     if xs.size and not (np.all(np.isfinite(xs)) and np.all(np.abs(xs) < 1)):
         raise ValueError("x must lie in (-1, 1) (position along the free surface), with no NaN or inf")
     if atol is None:

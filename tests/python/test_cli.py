@@ -38,7 +38,7 @@ def test_solve_table_and_flow(capsys):
 
 def test_solve_bad_input_is_a_clear_error(capsys):
     assert cli.main(["solve", "surface", "--s", "-1"]) == 2
-    assert "s must be > 0" in capsys.readouterr().err
+    assert "s must be a finite number > 0" in capsys.readouterr().err
     assert cli.main(["solve", "surface"]) == 2
     assert "--s" in capsys.readouterr().err
 

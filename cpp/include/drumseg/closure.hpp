@@ -4,6 +4,8 @@
 // One closure for every scene, specialised by data (MODEL.md section 2).
 #pragma once
 
+#include <cmath>
+
 namespace drumseg {
 
 // Coefficients of e16 with the percolation screening m_alpha = exp(p u) and the
@@ -23,6 +25,9 @@ struct ClosurePoint {
     double phi = 0.0;      // phi_alpha at the interface
     double dphi_du = 0.0;  // d phi / d u at fixed x (Jacobian of the species ODE)
     double F = 0.0;        // slope function f^a, physical only in (0, 1)
+    double psi = NAN;      // slope psi = ln(F/(1-F)) = ln(a P - q) - ln(a Q + q); NaN outside the band
+    bool valid = false;    // 0 < F < 1, decided from the signs of a P - q and a Q + q (F rounds to 1
+                           // long before a Q + q reaches 0 when P >> Q, e.g. large p)
     bool exists = false;   // false where the closure has no root in [0, 1]
 };
 

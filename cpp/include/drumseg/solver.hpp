@@ -36,7 +36,7 @@ struct Metrics {
 };
 
 struct Solution {
-    std::vector<double> x, u_alpha, phi_alpha, F;
+    std::vector<double> x, u_alpha, phi_alpha, F, psi;
     std::vector<unsigned char> valid;
     std::vector<double> v, R;  // empty unless a Flow was given
     Metrics metrics;

@@ -6,6 +6,7 @@
 //   M2 = int_0^inf (phi - Phi)^2 W(x) e^{-t}/2 dt   (index)
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <memory>
 
@@ -23,14 +24,19 @@ struct OdeOptions {
     double hmin = 1e-14;        // smallest step before giving up
 };
 
-// Past this t, x = 1 in double precision and e^{-t} no longer adds to the integrals.
+// Past this t, x = 1 in double precision (the wall, for profiles and phi_wall).
 constexpr double T_WALL = 40.0;
+// The bed integrals run further: relative to a trace species' inventory min(Phi, 1-Phi)
+// the shells within e^{-40} of the wall still count (a trace of alpha that lives only
+// there, s < 1 with Phi = 1e-12, has all its segregation beyond t = 40).
+inline double t_bed_end(double Phi) { return T_WALL + std::log(1.0 / std::fmin(Phi, 1.0 - Phi)); }
 
 struct HalfResult {
     int status = 0;        // 0 ok; see status.hpp for the codes
     double t_stop = 0.0;   // where the integration ended (T_WALL, or a closure failure)
     double u_end = 0.0;    // u at t_stop
     double M1 = 0.0, M2 = 0.0;
+    double M1c = 0.0;      // int (1-phi) W e^{-t}/2 dt (beta's loading; area_circ/2 - M1 on the ODE path)
     std::size_t nfev = 0;  // right-hand-side evaluations
     int gsl_status = 0;    // GSL's code where the integration stopped (0: it did not)
 };
@@ -53,8 +59,8 @@ public:
     // composition Phi, up to t_freeze(), past which they cannot change by rtol.
     HalfResult integrate(const Closure& closure, double u0, int side, const double* t_sorted,
                          double* u_out, std::size_t n, const Fill* fill, double Phi, bool to_wall);
-    // ln(1e3 / (rtol min(Phi, 1-Phi))), at most T_WALL: the integrands (<= pi e^{-t}/2)
-    // add less than 1e-3 rtol of the integrals past it.
+    // ln(1e3 / (rtol min(Phi, 1-Phi))), at most t_bed_end(Phi): the integrands
+    // (<= pi e^{-t}/2) add less than 1e-3 rtol of the trace species' inventory past it.
     double t_freeze(double Phi) const;
 
 private:

@@ -24,6 +24,7 @@ namespace drumseg {
 // M1 = int phi W e^{-t}/2 dt (loading), M2 = int (phi - Phi)^2 W e^{-t}/2 dt (index).
 struct SurfaceIntegrals {
     double M1 = 0.0, M2 = 0.0;
+    double M1c = 0.0;       // int (1 - phi) W e^{-t}/2 dt: the loading of beta, to full digits
     int status = 0;         // 0, or STATUS_QUADRATURE_FAILED
     std::size_t nfev = 0;   // integrand evaluations and Newton steps
 };
