@@ -30,28 +30,17 @@ void validate_rtol(double rtol) {
         throw std::invalid_argument("rtol must be in (0, 1), got " + std::to_string(rtol));
 }
 
-Method choose_method(const Closure& closure, double, double) {
+Method choose_method(const Closure& closure, double Phi, double rtol) {
     if (closure.surface_closed_form()) return Method::closed_form;
-    // Stiffness of du/dt = u - phi: its Jacobian 1 - dphi/du over compositions at
-    // x = 0 and at the wall. Beyond ~30 an explicit stepper is limited by stability,
-    // not accuracy (s >> 1, large p), so go implicit (docs/methods.md).
-    // Compositions: a uniform grid plus geometric ones towards u = 0 and 1, where large p
-    // puts its stiff layer (near u ~ ln(p)/p).
-    std::vector<double> us;
-    for (int k = 0; k <= 32; ++k) us.push_back(k / 32.0);
-    for (int k = 1; k <= 48; ++k) {
-        const double d = std::pow(10.0, -k / 6.0);
-        us.push_back(d);
-        us.push_back(1.0 - d);
-    }
-    double stiffness = 0.0;
-    for (double u : us) {
-        for (double q : {0.0, 1e6}) {
-            const ClosurePoint c = closure.at(u, q);
-            if (c.exists && std::isfinite(c.dphi_du)) stiffness = std::fmax(stiffness, std::fabs(1.0 - c.dphi_du));
-        }
-    }
-    return stiffness > 30.0 ? Method::msbdf : Method::rk8pd;
+    // From the work-precision data (bench/README_wp.md): the cost of an explicit stepper is
+    // set by the relaxation rate at the fixed point the profile settles on towards the wall,
+    // lambda = |1 - dphi/du| there, not by the steepest part of phi (crossed quickly).
+    // Past lambda ~ 100 BDF wins; below, rkck for loose and rk8pd for tight tolerances.
+    const double u_inf = closure.wall_limit(Phi);
+    const ClosurePoint c = closure.at(std::isfinite(u_inf) ? u_inf : Phi, 1e12);
+    const double lambda = c.exists && std::isfinite(c.dphi_du) ? std::fabs(1.0 - c.dphi_du) : 0.0;
+    if (lambda > 100.0) return Method::msbdf;
+    return rtol >= 1e-6 ? Method::rkck : Method::rk8pd;
 }
 
 namespace {
@@ -183,6 +172,36 @@ Solution solve(const Mixture& mixture, double Phi, double fill, const Flow* flow
     return solver.solve(mixture, Phi, fill, flow, x, wants);
 }
 
+Solution PointSolver::solve_exchanged(const Mixture& m, double Phi, double fill, const Flow* flow,
+                                     const std::vector<double>& x, const Wants& wants) {
+    // With percolation (equal amplification only) the screening e^{p u_alpha} moves to the new
+    // beta: phi_beta = c_b e^{-p} e^{p u'} u' / (c_b e^{-p} e^{p u'} u' + c_a (1-u')), u' = u_beta,
+    // i.e. the same closure with c_a' = c_b e^{-p}, c_b' = c_a, p' = p. (F is not invariant
+    // then, since P scales by e^{-p u_alpha}: it is recomputed below with the original closure.)
+    const Mixture swapped{m.g_bb, m.g_ba, m.g_ab, m.g_aa, m.c_b * std::exp(-m.p), m.c_a, m.p, m.a};
+    Flow flow_swapped;
+    if (flow) flow_swapped = Flow{flow->g, flow->theta_b, flow->theta_a, flow->mu_b, flow->mu_a, flow->lam};
+    Solution s = solve(swapped, 1.0 - Phi, fill, flow ? &flow_swapped : nullptr, x, wants);
+    for (double& u : s.u_alpha) u = 1.0 - u;
+    for (double& phi : s.phi_alpha) phi = 1.0 - phi;
+    Metrics& mt = s.metrics;
+    mt.u0 = 1.0 - mt.u0;
+    mt.phi_core = 1.0 - mt.phi_core;
+    mt.phi_wall = 1.0 - mt.phi_wall;
+    mt.loading_residual = -mt.loading_residual;
+    if (m.p != 0.0) {
+        const Closure original(m);
+        for (std::size_t k = 0; k < s.x.size(); ++k) {
+            if (!std::isfinite(s.u_alpha[k])) continue;
+            const ClosurePoint c = original.at(s.u_alpha[k], q_of_x(s.x[k]));
+            s.F[k] = c.F;
+            s.psi[k] = c.psi;
+            s.valid[k] = c.valid;
+        }
+    }
+    return s;  // index, lacey, asymmetry, v, R (and for p = 0 F, psi, valid) are exchange-invariant
+}
+
 Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_fraction, const Flow* flow,
                             const std::vector<double>& x, const Wants& wants) {
     const SolveOptions& options = opts_;
@@ -201,6 +220,16 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
         throw std::invalid_argument(
             "method 'closed-form' needs the surface scene (equal amplification and p = 0); use 'auto' or an "
             "ODE stepper");
+    // A trace of beta (Phi -> 1) would live in the digits of u ~ 1 on the ODE path: solve for
+    // beta instead, exchanging the species' labels (exact for p = 0; S, P, Q and so F are
+    // symmetric in the labels), and map back.
+    const bool exchangeable =
+        mixture.p == 0.0 || (closure.equal_amplification() && mixture.p > 0.0 && mixture.p < 700.0);
+    // (p < 0 is left alone: exchanged, its screening layer at u_alpha ~ 1 - e^{p} becomes
+    // resolvable in u_beta and stiff enough to stall msbdf, while unexchanged it is below the
+    // rounding of u and harmless for p >= -50.)
+    if (Phi > 0.5 && exchangeable && method != Method::closed_form)
+        return solve_exchanged(mixture, Phi, fill_fraction, flow, x, wants);
     const double atol = options.atol > 0 ? options.atol : options.rtol * std::fmin(Phi, 1.0 - Phi);
     SpeciesPath* path = &path_for(method, atol);
 
@@ -300,10 +329,15 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
         m.lacey = 1.0 - m.index * m.index;
     }
     // Mean composition of the circulating bed minus Phi, from the minority's integral.
-    if (wants.loading) {
-        const double mean_excess = Phi <= 0.5 ? dep.M1 / (fill.area_circ / 2) - Phi
-                                              : (1.0 - Phi) - dep.M1c / (fill.area_circ / 2);
-        m.loading_residual = integrals_ok ? mean_excess : NAN;
+    const double mean_excess = Phi <= 0.5 ? dep.M1 / (fill.area_circ / 2) - Phi
+                                          : (1.0 - Phi) - dep.M1c / (fill.area_circ / 2);
+    if (wants.loading) m.loading_residual = integrals_ok ? mean_excess : NAN;
+    // The ODE carries M1 at no cost: the loading identity guards against an integration that
+    // went wrong without GSL noticing (extreme stiffness, e.g. p <= -100).
+    if (method != Method::closed_form && integrals_ok && integrals != NO_INTEGRALS &&
+        std::fabs(mean_excess) > 1e3 * options.rtol * std::fmin(Phi, 1.0 - Phi) + 1e-13) {
+        status = STATUS_CONSERVATION;
+        m.index = m.lacey = m.loading_residual = NAN;
     }
     if (asymmetric_metric) {
         double worst = 0.0;

@@ -22,6 +22,9 @@ const char* status_message(int status) {
         case STATUS_SHOOTING_FAILED: return "the loading-condition root solve did not converge";
         case STATUS_QUADRATURE_FAILED: return "the bed quadrature did not reach the tolerance";
         case STATUS_VELOCITY_FAILED: return "the velocity integration failed";
+        case STATUS_CONSERVATION:
+            return "the loading condition (a conservation identity) is violated by more than 1000 rtol of the "
+                   "trace species: the integration is not to be trusted here (extreme parameters)";
         case STATUS_INVALID_INPUT: return "parameters outside the model's ranges";
         default: return "unknown status";
     }

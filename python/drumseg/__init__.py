@@ -12,7 +12,8 @@ docs/model.md. Quick start::
 from . import _core
 from .scenes import Drum, Flow, Mixture
 from .solution import Solution, default_x, solve
+from .sweep import save, sweep  # drumseg.sweep is the function (API.md); the module stays importable by name
 
 __version__ = _core.__version__
 
-__all__ = ["Mixture", "Drum", "Flow", "Solution", "solve", "default_x", "__version__", "_core"]
+__all__ = ["Mixture", "Drum", "Flow", "Solution", "solve", "sweep", "save", "default_x", "__version__", "_core"]

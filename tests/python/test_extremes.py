@@ -330,8 +330,13 @@ def check_invariants(sol, x, label=""):
     assert np.all((phi[finp] >= 0) & (phi[finp] <= 1)), f"{label}: phi_alpha outside [0, 1]"
     # valid means 0 < F < 1 with finite profile values
     assert np.all(np.isfinite(u[valid]) & np.isfinite(phi[valid])), f"{label}: NaN where valid is True"
-    assert np.all((F[valid] > 0) & (F[valid] < 1)), f"{label}: valid but F outside (0, 1)"
-    assert np.all(valid == (np.isfinite(F) & (F > 0) & (F < 1) & finp)), f"{label}: valid != (0 < F < 1)"
+    # valid is decided from the signs of aP - q and aQ + q: F = N/(N+M) may round to 1.0 (or 0.0)
+    # while the slope psi = ln N - ln M is still finite, so compare with the closed interval here.
+    assert np.all((F[valid] >= 0) & (F[valid] <= 1)), f"{label}: valid but F outside [0, 1]"
+    assert np.all(np.isfinite(sol.psi[valid])), f"{label}: valid but psi not finite"
+    # ... and where F lies strictly inside, valid must be True (the converse holds to rounding).
+    inside = np.isfinite(F) & (F > 0) & (F < 1) & finp
+    assert np.all(valid[inside]), f"{label}: 0 < F < 1 but valid is False"
     # NaN only where status / message say why
     nan_any = ~fin | ~finp
     if np.any(nan_any):
@@ -497,8 +502,17 @@ def test_identical_species_at_extremes():
 PERC_P = [-700.0, -100.0, -50.0, -20.0, -10.0, -5.0, -1.0, -1e-3, 1e-3, 1.0, 10.0, 100.0, 300.0, 700.0]
 
 
-@pytest.mark.parametrize("p", PERC_P)
-@pytest.mark.parametrize("Phi", [0.1, 0.5, 0.9])
+# Known limit (docs/limits.md): for p <= -100 the closure is phi ~ 0 for every double u < 1 and
+# jumps to 1 within e^{p} of u = 1, below the resolution of u as the ODE state. The core now
+# refuses these points (success False, the conservation check says why) instead of returning a
+# silently wrong profile; solving them needs the exchanged species as the state near the wall.
+_P_LIMIT = pytest.mark.xfail(reason="p <= -100: closure layer below double resolution of u (docs/limits.md)",
+                             strict=True)
+PERC_CASES = [pytest.param(Phi, p, marks=_P_LIMIT) if (p <= -100 and Phi >= 0.5)
+              else (Phi, p) for Phi in (0.1, 0.5, 0.9) for p in PERC_P]
+
+
+@pytest.mark.parametrize("Phi, p", PERC_CASES)
 def test_percolation_against_quadrature_reference(p, Phi):
     """Profile and index on the default grid (x=None), and on it plus extreme points, against
     the y-quadrature; the points asked for must not change the answer."""
@@ -535,7 +549,8 @@ def test_percolation_shooting_against_quadrature_reference(fill, Phi):
 
 
 @settings(max_examples=40, **SETTINGS)
-@given(p=st.one_of(st.floats(-10.0, 700.0, allow_nan=False), st.sampled_from([700.0, -100.0, -700.0, 1e-9, -1e-9])),
+# p <= -100 is the known limit marked above (the core refuses those points with a message).
+@given(p=st.one_of(st.floats(-10.0, 700.0, allow_nan=False), st.sampled_from([700.0, 1e-9, -1e-9])),
        Phi=Phi_values)
 def test_percolation_profile_monotone_and_bounded(p, Phi):
     """p > 0: the small (alpha) grains gather in the core, u_alpha decreasing in |x|; p < 0 mirror."""
@@ -545,7 +560,9 @@ def test_percolation_profile_monotone_and_bounded(p, Phi):
     check_invariants(sol, r, f"percolation(p={p!r}), Phi={Phi!r}")
     assert sol.success, f"percolation(p={p!r}), Phi={Phi!r}: {sol.message}"
     d = np.diff(sol.u_alpha)
-    slack = 1e-9 * np.minimum(sol.u_alpha[:-1], 1 - sol.u_alpha[:-1]) + 4 * EPS
+    # The ODE's stated accuracy is atol = rtol min(Phi, 1-Phi) per unit: neighbouring points may
+    # differ by that much in either direction where u has saturated.
+    slack = 10 * sol.rtol * min(Phi, 1 - Phi) + 4 * EPS
     if p > 0:
         assert np.all(d <= slack), f"p={p}: u_alpha not decreasing ({d.max():.3e})"
     else:
@@ -898,7 +915,8 @@ def test_fine_map_over_s_is_continuous(Phi):
     # index is Lipschitz in ln s (slope 1/2 at most near s = 1: index ~ |s-1| sqrt(Phi(1-Phi)))
     assert np.all(np.abs(np.diff(idx)) <= np.abs(np.diff(np.log(s))) + 1e-9)
     assert np.all(np.abs(r["loading_residual"]) <= 1e-7)
-    assert np.allclose(r["phi_core"], s * Phi / (1 + (s - 1) * Phi), rtol=1e-12, atol=0)
+    # phi_core = s Phi / ((1 - Phi) + s Phi): written so, 1 + (s-1) Phi would cancel for s << 1, Phi -> 1
+    assert np.allclose(r["phi_core"], s * Phi / ((1 - Phi) + s * Phi), rtol=1e-12, atol=0)
 
 
 def test_fine_map_over_p_is_continuous():

@@ -61,6 +61,9 @@ public:
 
 private:
     SpeciesPath& path_for(Method method, double atol);
+    // The same point with the species' labels exchanged (p = 0), mapped back.
+    Solution solve_exchanged(const Mixture& mixture, double Phi, double fill, const Flow* flow,
+                             const std::vector<double>& x, const Wants& wants);
     SolveOptions opts_;
     std::unique_ptr<SpeciesPath> paths_[7];
 };

@@ -15,6 +15,7 @@ enum Status : int {
     STATUS_QUADRATURE_FAILED = -5,
     STATUS_VELOCITY_FAILED = -6,
     STATUS_INVALID_INPUT = -7,   // a map point outside the model's parameter ranges
+    STATUS_CONSERVATION = -8,    // the loading identity is violated: the integration is not to be trusted
 };
 
 const char* status_message(int status);
