@@ -127,6 +127,17 @@ HalfResult half_at(SpeciesPath& path, const Closure& closure, double u0, int sid
     return r;
 }
 
+// The profile arrays at x, NaN (valid False) until filled in.
+void blank_profile(Solution& sol, const std::vector<double>& x) {
+    const std::size_t n = x.size();
+    sol.x = x;
+    sol.u_alpha.assign(n, NAN);
+    sol.phi_alpha.assign(n, NAN);
+    sol.F.assign(n, NAN);
+    sol.psi.assign(n, NAN);
+    sol.valid.assign(n, 0);
+}
+
 double q_of_x(double x) { return 2.0 * x / ((1.0 - std::fabs(x)) * (1.0 + std::fabs(x))); }
 
 // Grid in t shared by both halves for the asymmetry metric: geometric from
@@ -244,14 +255,8 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
         status = shoot_u0(sh, options.rtol, &u0);
         if (status != STATUS_OK) {
             // No loading-consistent profile: nothing to show but the reason.
-            const std::size_t n = x.size();
-            sol.x = x;
-            sol.u_alpha.assign(n, NAN);
-            sol.phi_alpha.assign(n, NAN);
-            sol.F.assign(n, NAN);
-            sol.psi.assign(n, NAN);
-            sol.valid.assign(n, 0);
-            if (flow) sol.v.assign(n, NAN), sol.R.assign(n, NAN);
+            blank_profile(sol, x);
+            if (flow) sol.v.assign(x.size(), NAN), sol.R.assign(x.size(), NAN);
             Metrics& m = sol.metrics;
             m.u0 = m.index = m.lacey = m.phi_core = m.phi_wall = m.asymmetry = m.loading_residual = NAN;
             sol.status = status;
@@ -292,12 +297,7 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
 
     // Profile at the requested x.
     const std::size_t n = x.size();
-    sol.x = x;
-    sol.u_alpha.assign(n, NAN);
-    sol.phi_alpha.assign(n, NAN);
-    sol.F.assign(n, NAN);
-    sol.psi.assign(n, NAN);
-    sol.valid.assign(n, 0);
+    blank_profile(sol, x);
     auto fill_point = [&](std::size_t k, double u) {
         if (!std::isfinite(u)) return;
         const ClosurePoint c = closure.at(u, q_of_x(x[k]));

@@ -6,23 +6,15 @@
 #include <cmath>
 #include <vector>
 
+#include "scenes.hpp"
 #include "drumseg/batch.hpp"
 #include "drumseg/solver.hpp"
 #include "drumseg/status.hpp"
 
 using namespace drumseg;
+using namespace drumseg::test_scenes;
 
 namespace {
-Mixture surface(double s) {
-    Mixture m;
-    m.c_a = s;
-    return m;
-}
-Mixture percolation(double p) {
-    Mixture m;
-    m.p = p;
-    return m;
-}
 void same(const Solution& a, const Solution& b) {
     REQUIRE(a.status == b.status);
     CHECK(a.metrics.u0 == b.metrics.u0);

@@ -8,30 +8,16 @@
 #include <stdexcept>
 #include <vector>
 
+#include "scenes.hpp"
 #include "drumseg/closure.hpp"
 #include "reference.hpp"
 
 using namespace drumseg;
+using namespace drumseg::test_scenes;
 using ld = long double;
 
 namespace {
 
-Mixture surface(double s) {
-    Mixture m;
-    m.c_a = s;
-    return m;
-}
-Mixture percolation(double p) {
-    Mixture m;
-    m.p = p;
-    return m;
-}
-Mixture size_scene(double theta) {
-    Mixture m;
-    m.g_ab = 1 + theta;
-    m.g_ba = 1 - theta;
-    return m;
-}
 
 // Gamma_i / (vR) = a [F phi_i S_i - (1-F) c_i m_i u_i]  (e16), in long double.
 struct Rates {

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "scenes.hpp"
 #include "drumseg/fill.hpp"
 #include "drumseg/methods.hpp"
 #include "drumseg/solver.hpp"
@@ -17,25 +18,10 @@
 #include "reference.hpp"
 
 using namespace drumseg;
+using namespace drumseg::test_scenes;
 
 namespace {
 
-Mixture surface(double s) {
-    Mixture m;
-    m.c_a = s;
-    return m;
-}
-Mixture percolation(double p) {
-    Mixture m;
-    m.p = p;
-    return m;
-}
-Mixture size_scene(double theta) {
-    Mixture m;
-    m.g_ab = 1 + theta;
-    m.g_ba = 1 - theta;
-    return m;
-}
 
 SolveOptions opts(double rtol, Method m = Method::automatic) {
     SolveOptions o;

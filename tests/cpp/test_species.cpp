@@ -7,6 +7,7 @@
 #include <cmath>
 #include <vector>
 
+#include "scenes.hpp"
 #include "drumseg/closure.hpp"
 #include "drumseg/fill.hpp"
 #include "drumseg/paths.hpp"
@@ -15,25 +16,10 @@
 #include "reference.hpp"
 
 using namespace drumseg;
+using namespace drumseg::test_scenes;
 
 namespace {
 
-Mixture surface(double s) {
-    Mixture m;
-    m.c_a = s;
-    return m;
-}
-Mixture percolation(double p) {
-    Mixture m;
-    m.p = p;
-    return m;
-}
-Mixture size_scene(double theta) {
-    Mixture m;
-    m.g_ab = 1 + theta;
-    m.g_ba = 1 - theta;
-    return m;
-}
 Mixture general_mixture() {
     Mixture m;
     m.g_aa = 0.8; m.g_ab = 1.7; m.g_ba = 0.6; m.g_bb = 1.2; m.c_a = 1.4; m.c_b = 0.9; m.p = 1.5; m.a = 2.5;
