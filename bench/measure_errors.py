@@ -1,0 +1,57 @@
+"""Largest errors of drumseg against independent references (mpmath pred8, scipy DOP853,
+quadrature of the loading condition, the first-order size solution). Run: python3 bench/measure_errors.py"""
+import numpy as np, mpmath as mp, drumseg
+from scipy.integrate import solve_ivp, quad
+mp.mp.dps = 40
+rng = np.random.default_rng(1)
+# 1. surface vs pred8 in mpmath
+worst = 0.0
+for _ in range(60):
+    s = float(10 ** rng.uniform(-1.3, 1.7)); Phi = float(rng.uniform(0.02, 0.98))
+    x = np.array([rng.uniform(-1, 1), 1 - 1e-12, -1 + 1e-12, rng.uniform(0, 1)])
+    sol = drumseg.solve(drumseg.Mixture.surface(s), Phi, x=x)
+    for xi, ui in zip(x, sol.u_alpha):
+        lnC = mp.log(Phi) - s * mp.log(1 - mp.mpf(Phi)); t = -mp.log((1 - abs(mp.mpf(xi))) * (1 + abs(mp.mpf(xi))))
+        T = lnC - (s - 1) * t
+        f = lambda y: -mp.log(1 + mp.exp(-y)) + s * mp.log(1 + mp.exp(y)) - T
+        y = mp.findroot(f, mp.log(Phi / (1 - Phi)))
+        worst = max(worst, abs(float(1 / (1 + mp.exp(-y))) - ui))
+print("surface u vs mpmath pred8, max abs error:", worst)
+# 2. percolation vs scipy DOP853
+worst = 0.0
+for p in (0.5, 2.0, 10.0):
+    for Phi in (0.2, 0.5, 0.8):
+        x = np.array([0.1, 0.5, 0.9, 0.999]); t = -np.log1p(-x * x)
+        ph = lambda u: u * np.exp(p * u) / (u * np.exp(p * u) + 1 - u)
+        ref = solve_ivp(lambda _, u: [u[0] - ph(u[0])], (0, t[-1]), [Phi], t_eval=t, rtol=1e-13, atol=1e-15, method="DOP853").y[0]
+        sol = drumseg.solve(drumseg.Mixture.percolation(p), Phi, x=x)
+        worst = max(worst, np.max(np.abs(sol.u_alpha - ref)))
+print("percolation u vs scipy DOP853 (rtol 1e-13), max abs error at rtol 1e-8:", worst)
+# 3. fill: loading condition via mpmath-independent scipy quad of the closed form at returned u0
+worst = 0.0
+for f in (0.05, 0.3, 0.7, 0.95):
+    sol = drumseg.solve(drumseg.Mixture.surface(3.0), 0.4, drum=drumseg.Drum(f), rtol=1e-10)
+    beta = float(mp.findroot(lambda b: (b - mp.sin(b) * mp.cos(b)) / mp.pi - f, 1.5)); c = np.cos(beta) / np.sin(beta)
+    u0 = sol.u0; s = 3.0; lnC = np.log(u0) - s * np.log1p(-u0)
+    from scipy.optimize import brentq
+    def phi_x(x):
+        T = lnC + (s - 1) * np.log1p(-x * x)
+        y = brentq(lambda y: -np.log1p(np.exp(-y)) + s * np.logaddexp(0, y) - T, -800, 800, xtol=1e-14)
+        u = 1 / (1 + np.exp(-y)); return s * u / (1 + (s - 1) * u)
+    w = lambda x: x * np.arctan2(x, c)
+    num = quad(lambda x: phi_x(x) * w(x), 0, 1, epsabs=1e-14, epsrel=1e-13, limit=200)[0]
+    den = quad(w, 0, 1, epsabs=1e-14, epsrel=1e-13)[0]
+    worst = max(worst, abs(num / den - 0.4))
+print("loading condition at f in {0.05,0.3,0.7,0.95} (surface s=3, Phi=0.4, rtol 1e-10), max |mean - Phi|:", worst)
+# 4. size: theta^2 convergence
+def first_order(theta, Phi, x):
+    t = -np.log1p(-x * x)
+    def rhs(tt, up):
+        xx = np.sqrt(-np.expm1(-tt)); q = 2 * xx / (1 - xx * xx); K0 = (1 - q) / (1 + q)
+        return [K0 * Phi * (1 - Phi)]
+    return Phi + theta * solve_ivp(rhs, (0, t[-1]), [0.0], t_eval=t, rtol=1e-13, atol=1e-15).y[0]
+x = np.linspace(0.05, 0.9, 10); errs = []
+for th in (0.02, 0.01, 0.005):
+    sol = drumseg.solve(drumseg.Mixture.size(th), 0.3, x=x, rtol=1e-12)
+    errs.append(np.max(np.abs(sol.u_alpha - first_order(th, 0.3, x))))
+print("size: error vs first order at theta = 0.02, 0.01, 0.005:", errs, "ratios", errs[0] / errs[1], errs[1] / errs[2])
