@@ -78,6 +78,9 @@ class Solution:
 
 
 def _check_rtol(rtol) -> float:
+    """rtol as a float in (0, 1), or a ValueError saying so (shared with sweep)."""
+    if isinstance(rtol, (bool, np.bool_)):
+        raise ValueError(f"rtol must be a number in (0, 1), got {rtol!r}")
     try:
         r = float(rtol)
     except (TypeError, ValueError):

@@ -30,6 +30,7 @@ from typing import Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _core
+from .solution import _check_rtol  # one rule for rtol across solve() and sweep()
 
 __all__ = ["sweep", "save", "Grid", "SCENES", "OUTPUTS", "FLOW_PARAMETERS", "DEFAULT_CHUNK_SIZE", "solve_chunk"]
 
@@ -145,18 +146,6 @@ def _check_outputs(outputs) -> Tuple[str, ...]:
     if len(set(outs)) != len(outs):
         raise ValueError(f"outputs has duplicates: {list(outs)}")
     return outs
-
-
-def _check_rtol(rtol) -> float:
-    if isinstance(rtol, (bool, np.bool_)):
-        raise ValueError(f"rtol must be a number in (0, 1), got {rtol!r}")
-    try:
-        r = float(rtol)
-    except (TypeError, ValueError):
-        raise ValueError(f"rtol must be a number in (0, 1), got {rtol!r}") from None
-    if not (math.isfinite(r) and 0.0 < r < 1.0):
-        raise ValueError(f"rtol must be in (0, 1), got {r}")
-    return r
 
 
 def _check_int(value, name: str, allow_none: bool, minimum: int = 1) -> Optional[int]:
