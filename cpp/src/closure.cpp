@@ -151,6 +151,15 @@ double Closure::wall_limit(double u_start) const {
         return m_.c_b - D - m_.c_a * e;
     };
     const double end = drift < 0 ? 0.0 : 1.0;
+    if (m_.p == 0.0) {
+        // h(u) = c_b - c_a - D(u) is linear in u: its root, if it lies on the way, is the limit.
+        const double A = m_.c_b - m_.c_a - (m_.g_ab - m_.g_bb);
+        const double B = -((m_.g_aa - m_.g_ba) - (m_.g_ab - m_.g_bb));
+        if (B == 0.0) return A == 0.0 ? u_start : end;
+        const double u_star = -A / B;
+        const bool on_the_way = drift < 0 ? (u_star > 0.0 && u_star < u_start) : (u_star > u_start && u_star < 1.0);
+        return on_the_way ? u_star : end;
+    }
     const int n = 256;
     double u_prev = u_start, h_prev = h(u_start);
     for (int k = 1; k <= n; ++k) {

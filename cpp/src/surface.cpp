@@ -140,7 +140,7 @@ int adaptive(gsl_function* F, double a, double b, double epsabs, double epsrel, 
         return GSL_SUCCESS;
     }
     const double rel = std::max(epsrel, 1.2e-14);
-    const int st = gsl_integration_qag(F, a, b, epsabs, rel, limit, GSL_INTEG_GAUSS31, ws, result, &err);
+    const int st = gsl_integration_qag(F, a, b, epsabs, rel, limit, GSL_INTEG_GAUSS21, ws, result, &err);
     // A round-off verdict whose error estimate meets the tolerance is a success.
     if (st == GSL_EROUND && err <= std::max({epsabs, rel * std::fabs(*result), 1e-13 * std::fabs(*result)}))
         return GSL_SUCCESS;
