@@ -63,7 +63,7 @@ Closure::Closure(const Mixture& m) : m_(m) {
     equal_amplification_ = (m.g_aa == m.g_ba) && (m.g_ab == m.g_bb);
 }
 
-ClosurePoint Closure::at(double u, double q) const {
+ClosurePoint Closure::at(double u, double q, bool slope) const {
     // Past |q| ~ 1e150 the quadratic's discriminant would overflow; there x = 1 to all
     // digits and the wall limit is the answer.
     if (std::fabs(q) > 1e150) q = q > 0 ? HUGE_VAL : -HUGE_VAL;
@@ -124,6 +124,7 @@ ClosurePoint Closure::at(double u, double q) const {
         r.dphi_du = E_phi != 0 ? -E_u / E_phi : NAN;
         r.exists = true;
     }
+    if (!slope) return r;
     // (B): F = (a P - q) / (a (Q + P)), scaled by sigma; Q = phi S_a + (1-phi) S_b.
     const double Q = Sb + D * r.phi;
     if (std::isinf(q)) {
@@ -151,15 +152,20 @@ double Closure::wall_limit(double u_start) const {
         return m_.c_b - D - m_.c_a * e;
     };
     const double end = drift < 0 ? 0.0 : 1.0;
+    // Where h has one root in closed form: the limit is that root if it lies on the way.
+    auto stop_at = [&](double u_star) {
+        const bool on_the_way = drift < 0 ? (u_star > 0.0 && u_star < u_start) : (u_star > u_start && u_star < 1.0);
+        return on_the_way ? u_star : end;
+    };
     if (m_.p == 0.0) {
-        // h(u) = c_b - c_a - D(u) is linear in u: its root, if it lies on the way, is the limit.
+        // h(u) = c_b - c_a - D(u) is linear in u.
         const double A = m_.c_b - m_.c_a - (m_.g_ab - m_.g_bb);
         const double B = -((m_.g_aa - m_.g_ba) - (m_.g_ab - m_.g_bb));
         if (B == 0.0) return A == 0.0 ? u_start : end;
-        const double u_star = -A / B;
-        const bool on_the_way = drift < 0 ? (u_star > 0.0 && u_star < u_start) : (u_star > u_start && u_star < 1.0);
-        return on_the_way ? u_star : end;
+        return stop_at(-A / B);
     }
+    // Equal amplification (percolation): D = 0 and h(u) = c_b - c_a e^{pu}.
+    if (m_.g_aa == m_.g_ba && m_.g_ab == m_.g_bb) return stop_at(std::log(m_.c_b / m_.c_a) / m_.p);
     const int n = 256;
     double u_prev = u_start, h_prev = h(u_start);
     for (int k = 1; k <= n; ++k) {

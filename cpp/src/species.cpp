@@ -26,6 +26,13 @@ struct Rhs {
     bool leaves = false;         // the flow at u = 0 or 1 points out of [0, 1]
 };
 
+// Area weight of the shell at t: dA/2 = W(x) e^{-t}/2 dt (fill.hpp); W = pi/2 at half fill,
+// where x(t) is not needed.
+double bed_weight(const Fill& fill, double t) {
+    const double W = fill.half() ? M_PI / 2 : fill.weight(abs_x_of_t(t));
+    return W * 0.5 * std::exp(-t);
+}
+
 // pred7 in t: du/dt = u - phi(u, x(t)); dM1/dt = phi W e^{-t}/2; dM2/dt = (phi-Phi)^2 W e^{-t}/2.
 int species_rhs(double t, const double y[], double dydt[], void* params) {
     Rhs& r = *static_cast<Rhs*>(params);
@@ -36,7 +43,7 @@ int species_rhs(double t, const double y[], double dydt[], void* params) {
     // side is continued linearly from the boundary, so that it stays smooth and matches the
     // Jacobian: clamping would make u = 0 repelling for the implicit steppers.
     const double u_in = std::fmin(1.0, std::fmax(0.0, u));
-    const ClosurePoint c = r.closure->at(u_in, q);
+    const ClosurePoint c = r.closure->at(u_in, q, false);
     if (!c.exists) {
         r.broke = true;
         return GSL_EBADFUNC;
@@ -49,7 +56,7 @@ int species_rhs(double t, const double y[], double dydt[], void* params) {
     }
     dydt[0] = u - c.phi - (u - u_in) * (std::isfinite(c.dphi_du) ? c.dphi_du : 0.0);
     if (r.fill) {
-        const double w = r.fill->weight(abs_x_of_t(t)) * 0.5 * std::exp(-t);
+        const double w = bed_weight(*r.fill, t);
         const double dphi = c.phi - r.Phi;
         dydt[1] = c.phi * w;
         dydt[2] = dphi * dphi * w;
@@ -63,7 +70,7 @@ int species_jac(double t, const double y[], double* dfdy, double dfdt[], void* p
     Rhs& r = *static_cast<Rhs*>(params);
     const double u = y[0];
     const double q = r.closure->equal_amplification() ? 0.0 : q_of_t(t, r.side);
-    const ClosurePoint c = r.closure->at(std::fmin(1.0, std::fmax(0.0, u)), q);
+    const ClosurePoint c = r.closure->at(std::fmin(1.0, std::fmax(0.0, u)), q, false);
     if (!c.exists || !std::isfinite(c.dphi_du)) {
         r.broke = !c.exists;
         return GSL_EBADFUNC;
@@ -72,7 +79,7 @@ int species_jac(double t, const double y[], double* dfdy, double dfdt[], void* p
     for (int k = 0; k < 9; ++k) dfdy[k] = 0.0;
     dfdy[0] = 1.0 - c.dphi_du;  // also beyond [0, 1], where the rhs is continued linearly
     if (r.fill) {
-        const double w = r.fill->weight(abs_x_of_t(t)) * 0.5 * std::exp(-t);
+        const double w = bed_weight(*r.fill, t);
         dfdy[3] = c.dphi_du * w;
         dfdy[6] = 2.0 * (c.phi - r.Phi) * c.dphi_du * w;
     }
