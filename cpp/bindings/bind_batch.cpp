@@ -21,7 +21,7 @@ void bind_batch(py::module_& m) {
     m.def(
         "solve_batch",
         [](py::dict columns, const std::vector<std::string>& outputs, double rtol, const std::string& method,
-           int workers, std::size_t nmax, double hmin) {
+           int workers, std::size_t nmax, double hmin, bool variance_tables) {
             static const char* names[] = {"g_aa", "g_ab", "g_ba", "g_bb", "c_a", "c_b", "p", "a", "Phi", "fill"};
             std::vector<Column> cols;
             py::ssize_t n = -1;
@@ -61,7 +61,7 @@ void bind_batch(py::module_& m) {
             int* sp = status.mutable_data();
             {
                 py::gil_scoped_release release;
-                solve_batch(P, opt, outs, ptrs.data(), sp, workers);
+                solve_batch(P, opt, outs, ptrs.data(), sp, workers, variance_tables);
             }
             py::dict d;
             for (std::size_t j = 0; j < outs.size(); ++j) d[py::str(outputs[j])] = result[j];
@@ -69,8 +69,10 @@ void bind_batch(py::module_& m) {
             return d;
         },
         py::arg("columns"), py::arg("outputs"), py::arg("rtol") = 1e-8, py::arg("method") = "auto",
-        py::arg("workers") = 0, py::arg("nmax") = 200000, py::arg("hmin") = 1e-14,
+        py::arg("workers") = 0, py::arg("nmax") = 200000, py::arg("hmin") = 1e-14, py::arg("variance_tables") = false,
         "Solve many points: columns g_aa, g_ab, g_ba, g_bb, c_a, c_b, p, a, Phi, fill (1-D float64, equal length); "
-        "returns a dict output name -> array and 'status' (int32, >= 0 success).");
+        "returns a dict output name -> array and 'status' (int32, >= 0 success). variance_tables: serve "
+        "percolation-like points of a half-filled drum from one ODE per mixture (for maps whose consecutive "
+        "points share a mixture and differ in Phi; see docs/methods.md).");
     m.def("status_message", &status_message, py::arg("status"), "Message of a status code");
 }

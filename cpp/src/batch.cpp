@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "drumseg/status.hpp"
+#include "drumseg/variance_table.hpp"
 
 namespace drumseg {
 
@@ -27,8 +28,7 @@ Output output_from_name(const std::string& name) {
 
 namespace {
 
-double pick(const Solution& s, Output o) {
-    const Metrics& m = s.metrics;
+double pick(const Metrics& m, std::size_t nfev, Output o) {
     switch (o) {
         case Output::u0: return m.u0;
         case Output::index: return m.index;
@@ -37,7 +37,7 @@ double pick(const Solution& s, Output o) {
         case Output::phi_wall: return m.phi_wall;
         case Output::asymmetry: return m.asymmetry;
         case Output::loading_residual: return m.loading_residual;
-        case Output::nfev: return static_cast<double>(s.nfev);
+        case Output::nfev: return static_cast<double>(nfev);
     }
     return NAN;
 }
@@ -45,7 +45,7 @@ double pick(const Solution& s, Output o) {
 }  // namespace
 
 void solve_batch(const BatchParams& P, const SolveOptions& options, const std::vector<Output>& outputs,
-                 double* const* out, int* status, int workers) {
+                 double* const* out, int* status, int workers, bool variance_tables) {
     Wants wants;
     wants.index = wants.loading = wants.asymmetry = wants.phi_wall = false;
     for (Output o : outputs) {
@@ -63,8 +63,15 @@ void solve_batch(const BatchParams& P, const SolveOptions& options, const std::v
     std::atomic<std::size_t> next{0};
     constexpr std::size_t BLOCK = 64;  // points taken at a time: balances cheap and costly points
 
+    // Percolation-like maps of a half-filled drum asking for no more than index, phi_core,
+    // phi_wall, u0 (and when asked for): the variance table (variance_table.hpp) shares one ODE between the
+    // points of a mixture; points it cannot serve to rtol are solved on their own.
+    const bool tables = variance_tables && options.method == Method::automatic && wants.index && !wants.loading &&
+                        !wants.asymmetry;
+
     auto work = [&]() {
         PointSolver solver(options);
+        VarianceTables table_cache;
         const std::vector<double> no_x;
         for (;;) {
             const std::size_t begin = next.fetch_add(BLOCK);
@@ -73,11 +80,18 @@ void solve_batch(const BatchParams& P, const SolveOptions& options, const std::v
             for (std::size_t i = begin; i < end; ++i) {
                 const Mixture m{P.g_aa[i], P.g_ab[i], P.g_ba[i], P.g_bb[i], P.c_a[i], P.c_b[i], P.p[i], P.a[i]};
                 try {
+                    Metrics tm;
+                    std::size_t nfev = 0;
+                    if (tables && P.fill[i] == 0.5 && table_cache.metrics(m, P.Phi[i], options.rtol, &tm, &nfev)) {
+                        status[i] = STATUS_OK;
+                        for (std::size_t j = 0; j < outputs.size(); ++j) out[j][i] = pick(tm, nfev, outputs[j]);
+                        continue;
+                    }
                     const Solution s = solver.solve(m, P.Phi[i], P.fill[i], nullptr, no_x, wants);
                     status[i] = s.status;
                     const bool ok = status_success(s.status);
                     for (std::size_t j = 0; j < outputs.size(); ++j)
-                        out[j][i] = ok || outputs[j] == Output::nfev ? pick(s, outputs[j]) : NAN;
+                        out[j][i] = ok || outputs[j] == Output::nfev ? pick(s.metrics, s.nfev, outputs[j]) : NAN;
                 } catch (const std::invalid_argument&) {
                     status[i] = STATUS_INVALID_INPUT;
                     for (std::size_t j = 0; j < outputs.size(); ++j) out[j][i] = NAN;

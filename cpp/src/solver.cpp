@@ -192,7 +192,8 @@ Solution PointSolver::solve_exchanged(const Mixture& m, double Phi, double fill,
     const Mixture swapped{m.g_bb, m.g_ba, m.g_ab, m.g_aa, m.c_b * std::exp(-m.p), m.c_a, m.p, m.a};
     Flow flow_swapped;
     if (flow) flow_swapped = Flow{flow->g, flow->theta_b, flow->theta_a, flow->mu_b, flow->mu_a, flow->lam};
-    Solution s = solve(swapped, 1.0 - Phi, fill, flow ? &flow_swapped : nullptr, x, wants);
+    // This solver's own workspaces (1 - Phi < 1/2: no second exchange).
+    Solution s = this->solve(swapped, 1.0 - Phi, fill, flow ? &flow_swapped : nullptr, x, wants);
     for (double& u : s.u_alpha) u = 1.0 - u;
     for (double& phi : s.phi_alpha) phi = 1.0 - phi;
     Metrics& mt = s.metrics;

@@ -62,6 +62,9 @@ DEFAULT_CHUNK_SIZE = 1 << 16
 
 BACKENDS = ("threads", "dask")
 
+#: Fewest Phi values (on the last axis) for which a map shares one ODE per mixture.
+VARIANCE_TABLE_MIN_PHI = 16
+
 # columns of _core.solve_batch, in its order
 _COLUMNS = ("g_aa", "g_ab", "g_ba", "g_bb", "c_a", "c_b", "p", "a", "Phi", "fill")
 
@@ -198,6 +201,14 @@ class Grid:
     hmin: float
 
     @property
+    def variance_tables(self) -> bool:
+        """Let the core share one ODE between the points of a mixture (docs/methods.md): when Phi
+        is the last axis, with at least :data:`VARIANCE_TABLE_MIN_PHI` values, so that consecutive
+        points share a mixture. A property of the map, not of a chunk: results do not depend on
+        chunking."""
+        return bool(self.dims) and self.dims[-1] == "Phi" and self.axes[-1].size >= VARIANCE_TABLE_MIN_PHI
+
+    @property
     def shape(self) -> Tuple[int, ...]:
         return tuple(int(a.size) for a in self.axes)
 
@@ -254,7 +265,7 @@ def solve_chunk(grid: Grid, start: int, stop: int, workers: int = 1) -> Dict[str
     """
     cols = grid.core_columns(start, stop)
     r = _core.solve_batch(cols, list(grid.outputs), rtol=grid.rtol, method=grid.method, workers=int(workers),
-                          nmax=grid.nmax, hmin=grid.hmin)
+                          nmax=grid.nmax, hmin=grid.hmin, variance_tables=grid.variance_tables)
     r["start"] = start
     return r
 

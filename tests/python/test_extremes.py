@@ -502,10 +502,10 @@ def test_identical_species_at_extremes():
 PERC_P = [-700.0, -100.0, -50.0, -20.0, -10.0, -5.0, -1.0, -1e-3, 1e-3, 1.0, 10.0, 100.0, 300.0, 700.0]
 
 
-# Known limit (docs/limits.md): for p <= -100 the closure is phi ~ 0 for every double u < 1 and
-# jumps to 1 within e^{p} of u = 1, below the resolution of u as the ODE state. The core now
-# refuses these points (success False, the conservation check says why) instead of returning a
-# silently wrong profile; solving them needs the exchanged species as the state near the wall.
+# Known limit (docs/limits.md, p < -37): the closure is phi ~ 0 for every double u < 1 and
+# jumps to 1 within e^{p} of u = 1, below the resolution of u as the ODE state. The core
+# refuses such points (success False, the conservation check says why) instead of returning a
+# silently wrong profile; here the cases p <= -100 at Phi >= 0.5, which it refuses.
 _P_LIMIT = pytest.mark.xfail(reason="p <= -100: closure layer below double resolution of u (docs/limits.md)",
                              strict=True)
 PERC_CASES = [pytest.param(Phi, p, marks=_P_LIMIT) if (p <= -100 and Phi >= 0.5)

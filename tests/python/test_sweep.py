@@ -95,11 +95,12 @@ def test_map_equals_public_solve(scene):
     assert any(f != 0.5 for f in fills)  # the shooting path is covered
 
 
-@pytest.mark.parametrize("scene", ["surface", "size"])
+@pytest.mark.parametrize("scene", ["surface", "size", "percolation"])
 def test_default_outputs_agree_with_solve(scene):
     """With only index, phi_core, phi_wall the core skips the asymmetry grid and the erosion
-    half; in asymmetric scenes the step sequence then differs, so agreement is to the
-    requested accuracy (not to rounding)."""
+    half; in asymmetric scenes the step sequence then differs, and percolation at half fill
+    goes through the variance table (variance_table.hpp), so agreement is to the requested
+    accuracy (not to rounding)."""
     ds = sweep(scene, progress=False, **GRIDS[scene])
     assert list(ds.data_vars) == ["index", "phi_core", "phi_wall", "status"]
     for flat in range(0, ds.status.size, 5):
@@ -110,11 +111,16 @@ def test_default_outputs_agree_with_solve(scene):
             assert close(float(ds[o].values[idx]), getattr(sol, o), rel), (o, v)
 
 
-def test_threads_and_chunks_bitwise_identical():
-    kw = dict(theta=np.linspace(-0.4, 0.4, 5), Phi=[0.2, 0.5, 0.8], fill=[0.3, 0.5], outputs=ALL, progress=False)
-    one = sweep("size", workers=1, **kw)
-    two = sweep("size", workers=2, **kw)
-    small = sweep("size", workers=2, chunk_size=7, **kw)
+@pytest.mark.parametrize("scene, kw", [
+    ("size", dict(theta=np.linspace(-0.4, 0.4, 5), Phi=[0.2, 0.5, 0.8], fill=[0.3, 0.5], outputs=ALL)),
+    # the variance table's path: a point's work must not depend on its neighbours in a chunk
+    ("percolation", dict(p=[0.5, 3.0, 40.0], Phi=np.linspace(0.01, 0.99, 23), outputs=("index", "phi_wall", "nfev"))),
+])
+def test_threads_and_chunks_bitwise_identical(scene, kw):
+    kw = dict(kw, progress=False)
+    one = sweep(scene, workers=1, **kw)
+    two = sweep(scene, workers=2, **kw)
+    small = sweep(scene, workers=2, chunk_size=7, **kw)
     for other in (two, small):
         assert other.identical(one)
         for name in one.data_vars:

@@ -28,7 +28,11 @@ struct BatchParams {
 // Solves every point; out[j][i] is output j at point i, status[i] the point's code
 // (status.hpp; STATUS_INVALID_INPUT for a point the model rejects). A failing point
 // gets NaN and its status and never stops the batch. workers <= 0: all cores.
+// variance_tables: serve percolation-like points of a half-filled drum from one ODE per
+// mixture (variance_table.hpp); worth it when consecutive points share a mixture and
+// differ in Phi (a map with Phi as its last axis). Either way results do not depend on
+// the other points of the batch, only on this flag.
 void solve_batch(const BatchParams& params, const SolveOptions& options, const std::vector<Output>& outputs,
-                 double* const* out, int* status, int workers);
+                 double* const* out, int* status, int workers, bool variance_tables = false);
 
 }  // namespace drumseg

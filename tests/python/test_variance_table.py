@@ -1,0 +1,83 @@
+"""Percolation maps of a half-filled drum through the variance table (cpp/src/variance_table.cpp).
+
+The table replaces the per-point ODE by one ODE per mixture, dB/du0 = g - B/g, from the
+half-fill identity (MODEL.md section 4). These tests hold it to references that share no code
+with it: the quadrature in y = logit(u) of test_extremes.perc_reference (SciPy DOP853), and,
+for mixtures with an interior fixed point, the per-point ODE path of drumseg.solve. They also
+check that the table really served the points (its nfev is a few steps per point), so that a
+silent fall-back to the per-point path cannot pass for the table.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from drumseg import Mixture, solve
+from drumseg.sweep import sweep
+from test_extremes import perc_reference
+
+RTOL = 1e-8
+TABLE_NFEV = 200  # the table's per-point work is a few rk8pd steps (13 evaluations each); alone a point takes > 200
+
+P_VALUES = [0.05, 0.3, 2.0, 10.0, 50.0, 300.0, 700.0]
+# 16 values on the last axis: sweep() uses the table for such maps (sweep.VARIANCE_TABLE_MIN_PHI)
+PHI_VALUES = [0.002, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.98, 0.999]
+
+
+@pytest.fixture(scope="module")
+def perc_map():
+    return sweep("percolation", p=P_VALUES, Phi=PHI_VALUES, outputs=("index", "phi_core", "phi_wall", "u0", "nfev"),
+                 rtol=RTOL, progress=False)
+
+
+@pytest.mark.parametrize("p", P_VALUES)
+def test_index_against_quadrature_reference(perc_map, p):
+    """Index to 10 rtol (relative) against the y-quadrature, at every Phi, served or not."""
+    for Phi in PHI_VALUES:
+        got = float(perc_map.index.sel(p=p, Phi=Phi))
+        _, ref = perc_reference(p, Phi, [])
+        assert abs(got - ref) <= 10 * RTOL * ref + 1e-14, (p, Phi, got, ref)
+
+
+def test_table_serves_most_points(perc_map):
+    nfev = perc_map.nfev.values
+    served = nfev < TABLE_NFEV
+    # Too stiff for the table (w/|g| > 200: u0 near 0 at small p, u0 near 1): those fall back.
+    assert served.mean() >= 0.6, nfev
+    inner = slice(PHI_VALUES.index(0.02), PHI_VALUES.index(0.7) + 1)
+    assert served[P_VALUES.index(2.0):, inner].all(), nfev
+
+
+def test_other_metrics_are_the_closed_forms(perc_map):
+    """phi_core = phi(Phi), phi_wall = phi at the wall limit (0 for p > 0), u0 = Phi exactly."""
+    for p in P_VALUES:
+        for Phi in PHI_VALUES:
+            pt = perc_map.sel(p=p, Phi=Phi)
+            assert float(pt.u0) == Phi
+            assert float(pt.phi_wall) == 0.0
+            m = math.exp(p * Phi)
+            phi = Phi * m / (Phi * m + 1 - Phi) if p * Phi < 700 else 1.0
+            assert abs(float(pt.phi_core) - phi) <= 1e-15, (p, Phi)
+
+
+@pytest.mark.parametrize("c_a, c_b, p", [(1.0, 3.0, 2.0), (1.0, 1.5, 10.0), (0.2, 1.0, 5.0)])
+def test_interior_fixed_point_both_sides_against_per_point_ode(c_a, c_b, p):
+    """c_a e^{p u*} = c_b: a stable interior fixed point u*, approached from above and from
+    below; the table on each side against the per-point ODE path of solve()."""
+    u_star = math.log(c_b / c_a) / p
+    Phi = np.concatenate([np.linspace(0.03, 0.97, 16), [u_star - 0.05, u_star + 0.05]])
+    Phi = np.sort(Phi[(Phi > 0) & (Phi < 1)])
+    assert Phi.size >= 16
+    ds = sweep("general", c_a=c_a, c_b=c_b, p=p, Phi=Phi, outputs=("index", "phi_wall", "nfev"), rtol=RTOL,
+               progress=False)
+    served = 0
+    for k, ph in enumerate(Phi):
+        sol = solve(Mixture(gamma_c=(c_a, c_b), p=p), ph, x=[], rtol=1e-12)
+        got = float(ds.index.values[k])
+        assert abs(got - sol.index) <= 10 * RTOL * sol.index + 1e-14, (ph, got, sol.index)
+        assert abs(float(ds.phi_wall.values[k]) - sol.phi_wall) <= 1e-12, ph
+        served += int(ds.nfev.values[k] < TABLE_NFEV)
+    assert served >= len(Phi) // 2, ds.nfev.values
