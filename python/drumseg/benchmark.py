@@ -665,6 +665,40 @@ def time_drumseg(scene: Scene, method: str, rtol: float, target: float = 0.15, r
             "index_batch": float(r["index"][0]), "u0_batch": float(r["u0"][0])}
 
 
+#: The map path of :func:`drumseg.sweep` for percolation-like scenes in a half-filled drum: one
+#: ODE per mixture shared by the points of a map (the variance table, docs/methods.md). Timed on
+#: a map column of MAP_PHI_POINTS values of Phi at the scene's mixture (its own Phi among them),
+#: per point and one thread; its error is that of the index at the scene's Phi (the table serves
+#: the profile-free outputs of a map: index, lacey, phi_core, phi_wall, u0).
+MAP_METHOD = "map-table"
+MAP_PHI_POINTS = 1000
+
+
+def map_table_applies(scene: Scene) -> bool:
+    c = scene.coefficients
+    return scene.fill == 0.5 and c.equal_amplification and 0.0 < c.p <= 700.0
+
+
+def time_map_table(scene: Scene, rtol: float, ref: dict, repeats: int = 3) -> dict:
+    """Seconds per point of a map column through the variance table, and the index error."""
+    Phi = np.unique(np.append(np.linspace(0.01, 0.99, MAP_PHI_POINTS - 1), scene.Phi))
+    k = int(np.searchsorted(Phi, scene.Phi))
+    cols = scene.columns(Phi.size)
+    cols["Phi"] = Phi
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        r = _core.solve_batch(cols, ["index", "nfev"], rtol=rtol, method="auto", workers=1, variance_tables=True)
+        times.append((time.perf_counter() - t0) / Phi.size)
+    status, index = int(r["status"][k]), float(r["index"][k])
+    ok = status >= 0 and math.isfinite(index)
+    return {"seconds_per_point": statistics.median(times), "points": int(Phi.size), "repeats": repeats,
+            # the points' own evaluations (the table's shared ones are in the time, not here)
+            "nfev": float(np.median(r["nfev"])), "success": ok,
+            "message": "success" if ok else _core.status_message(status),
+            "error": abs(index - ref["index"]) if ok else math.inf, "error_index": abs(index - ref["index"])}
+
+
 def time_baseline(scene: Scene, rtol: float, method: str = "RK45", budget: float = 0.5, repeats: int = 3) -> dict:
     """Seconds per point of :func:`scipy_baseline_solve` for the timed outputs (u0, index):
     median of up to ``repeats`` runs, fewer when they exceed ``budget`` seconds together."""
@@ -863,6 +897,14 @@ def run(quick: bool = True, json_path: Optional[str] = None, *, _scenes: Optiona
                                 "error_index": _clean(e.get("error_index", math.nan)),
                                 "error_u0": _clean(e.get("error_u0", math.nan)),
                                 "error_profile": _clean(e.get("error_profile", math.nan))})
+            if map_table_applies(scene) and (_methods is None or MAP_METHOD in _methods):
+                tm = time_map_table(scene, rtol, ref, repeats=repeats)
+                records.append({"scene": name, "method": MAP_METHOD, "rtol": rtol, "error": _clean(tm["error"]),
+                                "seconds_per_point": tm["seconds_per_point"],
+                                "baseline_seconds_per_point": b_main["seconds_per_point"] if b_main else None,
+                                "nfev": tm["nfev"], "success": tm["success"], "message": tm["message"],
+                                "repeats": tm["repeats"], "points": tm["points"], **scene_info,
+                                "error_index": _clean(tm["error_index"]), "error_u0": 0.0, "error_profile": None})
             log(f"[bench] {name} rtol={rtol:.0e} done ({time.perf_counter() - t_start:.0f} s)")
     on_disk = _core_fingerprint()
     if on_disk != _CORE_LOADED:
@@ -912,8 +954,10 @@ _CORE_LOADED = _core_fingerprint()
 def _summary_json(records: List[dict]) -> List[dict]:
     out = []
     for row in summarize(records):
-        d, b, b45 = row["drumseg"], row["baseline"], row["baseline_rk45"]
+        d, b, b45, dm = row["drumseg"], row["baseline"], row["baseline_rk45"], row["map"]
         out.append({"scene": row["scene"], "tol": row["tol"], "ratio": row["ratio"], "ratio_rk45": row["ratio_rk45"],
+                    "ratio_map": row["ratio_map"],
+                    "map": dm and {k: dm[k] for k in ("method", "rtol", "error", "seconds_per_point")},
                     "drumseg": d and {k: d[k] for k in ("method", "rtol", "error", "seconds_per_point")},
                     "baseline": b and {k: b[k] for k in ("method", "rtol", "error", "seconds_per_point")},
                     "baseline_rk45": b45 and {k: b45[k] for k in ("method", "rtol", "error", "seconds_per_point")}})
@@ -928,23 +972,31 @@ def _best(records: List[dict], scene: str, pred, tol: float) -> Optional[dict]:
 
 
 def summarize(records: List[dict], tol: float = TARGET_ERROR) -> List[dict]:
-    """Per scene: the fastest drumseg configuration and the fastest SciPy configuration
-    reaching error <= tol, and their ratio (also against RK45 alone)."""
+    """Per scene: the fastest drumseg configuration for one point alone and the fastest SciPy
+    configuration reaching error <= tol, and their ratio (also against RK45 alone); and, where
+    it applies, the map path (MAP_METHOD) against the same SciPy figure."""
     out = []
     for scene in dict.fromkeys(r["scene"] for r in records):
-        d = _best(records, scene, lambda m: not m.startswith("scipy-"), tol)
+        d = _best(records, scene, lambda m: not m.startswith("scipy-") and m != MAP_METHOD, tol)
+        dm = _best(records, scene, lambda m: m == MAP_METHOD, tol)
         b = _best(records, scene, lambda m: m.startswith("scipy-"), tol)
         b45 = _best(records, scene, lambda m: m == "scipy-RK45", tol)
-        row = {"scene": scene, "tol": tol, "drumseg": d, "baseline": b, "baseline_rk45": b45,
+        row = {"scene": scene, "tol": tol, "drumseg": d, "baseline": b, "baseline_rk45": b45, "map": dm,
                "ratio": b["seconds_per_point"] / d["seconds_per_point"] if d and b else None,
-               "ratio_rk45": b45["seconds_per_point"] / d["seconds_per_point"] if d and b45 else None}
+               "ratio_rk45": b45["seconds_per_point"] / d["seconds_per_point"] if d and b45 else None,
+               "ratio_map": b["seconds_per_point"] / dm["seconds_per_point"] if dm and b else None}
         out.append(row)
     return out
 
 
+def _per_point(method: str) -> bool:
+    """A method solve() can use for one point (auto's choices), not a SciPy baseline or the map path."""
+    return not method.startswith("scipy-") and method != MAP_METHOD
+
+
 def auto_choice(records: List[dict], scene: str, rtol: float) -> Optional[dict]:
     """The cheapest drumseg method meeting error <= rtol at the requested rtol itself."""
-    ok = [r for r in records if r["scene"] == scene and r["rtol"] == rtol and not r["method"].startswith("scipy-")
+    ok = [r for r in records if r["scene"] == scene and r["rtol"] == rtol and _per_point(r["method"])
           and r["error"] is not None and r["error"] <= rtol]
     return min(ok, key=lambda r: r["seconds_per_point"]) if ok else None
 
@@ -953,9 +1005,9 @@ def auto_table(records: List[dict]) -> List[dict]:
     """Per (scene, rtol): the cheapest method meeting error <= rtol at that rtol, what the
     core's "auto" picked and what that costs, and the recommended rule's pick."""
     rows = []
-    keys = dict.fromkeys((r["scene"], r["rtol"]) for r in records if not r["method"].startswith("scipy-"))
+    keys = dict.fromkeys((r["scene"], r["rtol"]) for r in records if _per_point(r["method"]))
     for scene, rtol in keys:
-        rs = [r for r in records if r["scene"] == scene and r["rtol"] == rtol and not r["method"].startswith("scipy-")]
+        rs = [r for r in records if r["scene"] == scene and r["rtol"] == rtol and _per_point(r["method"])]
         best = auto_choice(records, scene, rtol)
         am = (rs[0].get("auto_method") or "").replace("ode-", "")
         auto = next((r for r in rs if r["method"] == am), None)
@@ -1004,14 +1056,18 @@ def format_table(records: List[dict], tol: float = TARGET_ERROR) -> str:
                      f"{_fmt(sp, '8.0f')}")
     lines.append("")
     lines.append(f"At error <= {tol:g}: fastest drumseg vs fastest plain SciPy (both from this run)")
-    lines.append(f"{'scene':22s} {'drumseg':24s} {'us':>9s} {'scipy':24s} {'us':>11s} {'ratio':>8s} {'vs RK45':>8s}")
+    lines.append(f"{'scene':22s} {'drumseg':24s} {'us':>9s} {'scipy':24s} {'us':>11s} {'ratio':>8s} {'vs RK45':>8s} "
+                 f"{'map us':>8s} {'map ratio':>9s}")
     for row in summarize(records, tol):
-        d, b = row["drumseg"], row["baseline"]
+        d, b, dm = row["drumseg"], row["baseline"], row["map"]
         dn = f"{d['method']}@{d['rtol']:.0e}" if d else "none"
         bn = f"{b['method']}@{b['rtol']:.0e}" if b else "none"
         lines.append(f"{row['scene']:22s} {dn:24s} {_fmt(d and d['seconds_per_point'] * 1e6, '9.1f')} {bn:24s} "
                      f"{_fmt(b and b['seconds_per_point'] * 1e6, '11.0f')} {_fmt(row['ratio'], '8.0f')} "
-                     f"{_fmt(row['ratio_rk45'], '8.0f')}")
+                     f"{_fmt(row['ratio_rk45'], '8.0f')} {_fmt(dm and dm['seconds_per_point'] * 1e6, '8.2f')} "
+                     f"{_fmt(row['ratio_map'], '9.0f')}")
+    lines.append(f"(map: {MAP_METHOD}, the variance table of sweep() over a column of {MAP_PHI_POINTS} Phi values "
+                 "at the scene's mixture, per point, one thread; index error at the scene's Phi)")
     lines.append("")
     lines.append("method='auto': cheapest method meeting error <= rtol at the requested rtol, against the core's "
                  "current choice and the recommended rule")
@@ -1050,17 +1106,21 @@ def markdown_report(records: List[dict], meta: Optional[dict] = None, tol: float
         L.append("")
     L.append(f"### Speed at error <= {tol:g} (fastest configuration of each side, same run)")
     L.append("")
+    L.append(f"Per point alone (solve_batch of identical points, one thread), and in a map where the scene allows "
+             f"it ({MAP_METHOD}: sweep()'s variance table over {MAP_PHI_POINTS} Phi values at the scene's mixture, "
+             f"index error at the scene's Phi), against the same SciPy figure.")
+    L.append("")
     L.append("| scene | drumseg (method @ rtol) | error | us/point | nfev | fastest SciPy (method @ rtol) | error "
-             "| us/point | ratio | ratio vs RK45 | >= 1000x |")
-    L.append("|---|---|---|---|---|---|---|---|---|---|---|")
+             "| us/point | ratio | ratio vs RK45 | >= 1000x | map-table us/point | map ratio |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for row in summarize(records, tol):
-        d, b, b45 = row["drumseg"], row["baseline"], row["baseline_rk45"]
+        d, b, b45, dm = row["drumseg"], row["baseline"], row["baseline_rk45"], row["map"]
         ok = "yes" if row["ratio"] and row["ratio"] >= 1000 else ("no" if row["ratio"] else "-")
         L.append(f"| {row['scene']} | {d['method'] + ' @ ' + format(d['rtol'], '.0e') if d else 'none'} | "
                  f"{_fmt(d and d['error'], '.1e')} | {_us(d and d['seconds_per_point'])} | {_fmt(d and d['nfev'], '.0f')} | "
                  f"{b['method'] + ' @ ' + format(b['rtol'], '.0e') if b else 'none'} | {_fmt(b and b['error'], '.1e')} | "
                  f"{_us(b and b['seconds_per_point'])} | {_fmt(row['ratio'], '.0f')} | {_fmt(row['ratio_rk45'], '.0f')} "
-                 f"| {ok} |")
+                 f"| {ok} | {_fmt(dm and dm['seconds_per_point'] * 1e6, '.2f')} | {_fmt(row['ratio_map'], '.0f')} |")
     L.append("")
     L.append("### method=\"auto\": cheapest method meeting error <= rtol at the requested rtol")
     L.append("")
