@@ -54,6 +54,10 @@ struct Shooting {
     double Phi;
     std::size_t nfev = 0;
     int status = STATUS_OK;
+    // The two latest evaluations: gsl_root_fsolver_set evaluates the bracket's ends again,
+    // which the bracket search has just done; and the latest one is the root's residual.
+    double y_last[2] = {NAN, NAN}, f_last[2] = {NAN, NAN};
+    HalfResult r_last;  // the latest evaluation's half (at y_last[0])
 };
 
 // Relative excess of the minority species in the circulating bed: its own integral when
@@ -67,11 +71,19 @@ double loading_excess_of(const HalfResult& r, double Phi, const Fill& fill) {
 
 double loading_excess(double y0, void* params) {
     auto& s = *static_cast<Shooting*>(params);
+    for (int k = 0; k < 2; ++k)
+        if (s.y_last[k] == y0) return s.f_last[k];
     const HalfResult r = s.path->half(*s.closure, sigmoid(y0), +1, nullptr, nullptr, 0, *s.fill, s.Phi, LOADING_M1);
     s.nfev += r.nfev;
     // An unphysical deposition half has no loading: the root solve cannot succeed.
     if (r.status != STATUS_OK) s.status = combine_status(s.status, r.status);
-    return loading_excess_of(r, s.Phi, *s.fill);
+    const double f = loading_excess_of(r, s.Phi, *s.fill);
+    s.r_last = r;
+    s.y_last[1] = s.y_last[0];
+    s.f_last[1] = s.f_last[0];
+    s.y_last[0] = y0;
+    s.f_last[0] = f;
+    return f;
 }
 
 // Bracketed Brent solve on y0 = logit(u0), starting around logit(Phi).
@@ -93,12 +105,19 @@ int shoot_u0(Shooting& sh, double rtol, double* u0) {
     if (!solver) return STATUS_SHOOTING_FAILED;
     gsl_root_fsolver_set(solver, &F, lo, hi);
     int status = GSL_CONTINUE;
+    double y_root = NAN;
     for (int it = 0; it < 200 && status == GSL_CONTINUE; ++it) {
         if (gsl_root_fsolver_iterate(solver) != GSL_SUCCESS) break;
+        y_root = gsl_root_fsolver_root(solver);
+        // Done when the bracket is 1e-2 rtol wide in logit(u0), or when the loading holds at
+        // the latest iterate to 1e-3 rtol of the minority's inventory (Brent converges on the
+        // root from one side, so the bracket can stay wide for a few more evaluations).
         status = gsl_root_test_interval(gsl_root_fsolver_x_lower(solver), gsl_root_fsolver_x_upper(solver),
                                         1e-2 * rtol, 0.0);
+        if (status == GSL_CONTINUE && sh.y_last[0] == y_root && std::fabs(sh.f_last[0]) <= 1e-3 * rtol)
+            status = GSL_SUCCESS;
     }
-    *u0 = sigmoid(gsl_root_fsolver_root(solver));
+    *u0 = sigmoid(y_root);
     gsl_root_fsolver_free(solver);
     if (sh.status != STATUS_OK) return sh.status > 0 ? sh.status : STATUS_SHOOTING_FAILED;
     if (status != GSL_SUCCESS) return STATUS_SHOOTING_FAILED;
@@ -251,9 +270,15 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
 
     // u0: exact at half fill in every scene (MODEL.md section 4), else shooting.
     double u0 = Phi;
+    // The ODE path carries M1 and M2 together: the shooting's last half (at the root) is the
+    // deposition half itself when no profile point and no wall value is asked for.
+    bool have_dep = false;
+    HalfResult dep_shot;
     if (!fill.half()) {
         Shooting sh{path, &closure, &fill, Phi};
         status = shoot_u0(sh, options.rtol, &u0);
+        have_dep = method != Method::closed_form && status == STATUS_OK && sigmoid(sh.y_last[0]) == u0;
+        if (have_dep) dep_shot = sh.r_last;
         if (status != STATUS_OK) {
             // No loading-consistent profile: nothing to show but the reason.
             blank_profile(sol, x);
@@ -286,8 +311,10 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
     std::vector<double> u_dep, u_ero;
     // Non-autonomous scenes need u at the wall for phi_wall.
     const bool to_wall = wants.phi_wall && !symmetric;
-    const HalfResult dep = half_at(*path, closure, u0, +1, t_dep, u_dep, fill, Phi, integrals, to_wall);
-    sol.nfev += dep.nfev;
+    const bool reuse = have_dep && t_dep.empty() && !to_wall;
+    const HalfResult dep =
+        reuse ? dep_shot : half_at(*path, closure, u0, +1, t_dep, u_dep, fill, Phi, integrals, to_wall);
+    if (!reuse) sol.nfev += dep.nfev;  // (a reused half is counted in the shooting's work)
     status = combine_status(status, dep.status);
     HalfResult ero;
     if (!symmetric && !t_ero.empty()) {
