@@ -55,3 +55,18 @@ for th in (0.02, 0.01, 0.005):
     sol = drumseg.solve(drumseg.Mixture.size(th), 0.3, x=x, rtol=1e-12)
     errs.append(np.max(np.abs(sol.u_alpha - first_order(th, 0.3, x))))
 print("size: error vs first order at theta = 0.02, 0.01, 0.005:", errs, "ratios", errs[0] / errs[1], errs[1] / errs[2])
+# 5. the map path for percolation (the variance table of sweep()) vs the SciPy y-quadrature
+import os, sys
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests", "python"))
+from test_extremes import perc_reference  # noqa: E402  (the tests' independent reference)
+P = [0.05, 0.3, 2.0, 10.0, 50.0, 300.0, 700.0]
+F = [0.002, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.98, 0.999]
+ds = drumseg.sweep("percolation", p=P, Phi=F, outputs=("index", "nfev"), rtol=1e-8, progress=False)
+worst, served = 0.0, 0
+for i, p in enumerate(P):
+    for j, Phi in enumerate(F):
+        ref = perc_reference(p, Phi, [])[1]
+        worst = max(worst, abs(float(ds.index.values[i, j]) - ref) / ref)
+        served += int(ds.nfev.values[i, j] < 200)
+print(f"percolation map (variance table, rtol 1e-8) vs y-quadrature: max relative index error {worst:.2e}, "
+      f"{served} of {len(P) * len(F)} points served by the table")
