@@ -60,23 +60,38 @@ void solve_batch(const BatchParams& P, const SolveOptions& options, const std::v
     const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
     const std::size_t nthreads =
         std::min<std::size_t>(workers > 0 ? static_cast<std::size_t>(workers) : hw, std::max<std::size_t>(1, P.n));
-    std::atomic<std::size_t> next{0};
-    constexpr std::size_t BLOCK = 64;  // points taken at a time: balances cheap and costly points
 
-    // Percolation-like maps of a half-filled drum asking for no more than index, phi_core,
-    // phi_wall, u0 (and when asked for): the variance table (variance_table.hpp) shares one ODE between the
-    // points of a mixture; points it cannot serve to rtol are solved on their own.
+    // When asked for, percolation-like points of a half-filled drum that want no more than
+    // index, lacey, phi_core, phi_wall, u0 come from the variance table (variance_table.hpp),
+    // one ODE per mixture; points it cannot serve to rtol are solved on their own.
     const bool tables = variance_tables && options.method == Method::automatic && wants.index && !wants.loading &&
                         !wants.asymmetry;
+
+    // Blocks of points taken by the threads one at a time: 64 points balance cheap and costly
+    // ones; with variance tables a block is a run of points sharing a mixture (up to 1024),
+    // so that one thread builds a mixture's table, not every thread.
+    std::vector<std::size_t> starts;
+    const std::size_t block = 64, run_max = 1024;
+    auto same_mixture = [&P](std::size_t i, std::size_t j) {
+        return P.g_aa[i] == P.g_aa[j] && P.g_ab[i] == P.g_ab[j] && P.g_ba[i] == P.g_ba[j] && P.g_bb[i] == P.g_bb[j] &&
+               P.c_a[i] == P.c_a[j] && P.c_b[i] == P.c_b[j] && P.p[i] == P.p[j] && P.a[i] == P.a[j];
+    };
+    for (std::size_t i = 0; i < P.n; ++i) {
+        const std::size_t length = starts.empty() ? 0 : i - starts.back();
+        if (starts.empty() || length == (tables ? run_max : block) || (tables && !same_mixture(i, i - 1)))
+            starts.push_back(i);
+    }
+    starts.push_back(P.n);
+    std::atomic<std::size_t> next{0};
 
     auto work = [&]() {
         PointSolver solver(options);
         VarianceTables table_cache;
         const std::vector<double> no_x;
         for (;;) {
-            const std::size_t begin = next.fetch_add(BLOCK);
-            if (begin >= P.n) break;
-            const std::size_t end = std::min(P.n, begin + BLOCK);
+            const std::size_t b = next.fetch_add(1);
+            if (b + 1 >= starts.size()) break;
+            const std::size_t begin = starts[b], end = starts[b + 1];
             for (std::size_t i = begin; i < end; ++i) {
                 const Mixture m{P.g_aa[i], P.g_ab[i], P.g_ba[i], P.g_bb[i], P.c_a[i], P.c_b[i], P.p[i], P.a[i]};
                 try {

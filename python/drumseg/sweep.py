@@ -358,9 +358,21 @@ def _progress_bar(total: int, progress: bool, desc: str):
 
 
 def _run_threads(grid: Grid, asm: _Assembler, chunk: int, workers: Optional[int], bar) -> None:
-    w = 0 if workers is None else workers
-    for start, stop in _ranges(grid.size, chunk):
-        bar.update(asm.put(solve_chunk(grid, start, stop, w)))
+    w = (os.cpu_count() or 1) if workers is None or workers == 0 else workers
+    ranges = _ranges(grid.size, chunk)
+    if w == 1 or len(ranges) < 2 * w:
+        # few chunks: one at a time, each on all w threads of the C++ pool
+        for start, stop in ranges:
+            bar.update(asm.put(solve_chunk(grid, start, stop, w)))
+        return
+    # many chunks: w side by side, one C++ thread each (solve_batch releases the GIL), so no
+    # thread waits at the end of every chunk for the slowest block of its neighbour
+    from concurrent.futures import ThreadPoolExecutor, as_completed
+
+    with ThreadPoolExecutor(max_workers=w) as pool:
+        futures = [pool.submit(solve_chunk, grid, start, stop, 1) for start, stop in ranges]
+        for fut in as_completed(futures):
+            bar.update(asm.put(fut.result()))
 
 
 def _get_client(client, address):
