@@ -360,8 +360,9 @@ def _progress_bar(total: int, progress: bool, desc: str):
 def _run_threads(grid: Grid, asm: _Assembler, chunk: int, workers: Optional[int], bar) -> None:
     w = (os.cpu_count() or 1) if workers is None or workers == 0 else workers
     ranges = _ranges(grid.size, chunk)
-    if w == 1 or len(ranges) < 2 * w:
-        # few chunks: one at a time, each on all w threads of the C++ pool
+    if w == 1 or len(ranges) < 8 * w:
+        # few chunks (a thread idle at the end would cost up to 1/8 of the map): one at a
+        # time, each on all w threads of the C++ pool (64-point blocks)
         for start, stop in ranges:
             bar.update(asm.put(solve_chunk(grid, start, stop, w)))
         return
