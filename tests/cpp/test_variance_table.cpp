@@ -5,7 +5,11 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <random>
 #include <vector>
+
+#include "drumseg/batch.hpp"
+#include "drumseg/status.hpp"
 
 #include "scenes.hpp"
 #include "drumseg/closure.hpp"
@@ -73,4 +77,56 @@ TEST_CASE("variance tables give the closed-form metrics and refuse what they can
     CHECK_FALSE(tables.metrics(surface(3.0), 0.3, 1e-8, &mt, &nfev));
     CHECK_FALSE(tables.metrics(size_scene(0.1), 0.3, 1e-8, &mt, &nfev));
     CHECK_FALSE(tables.metrics(m, 1 - 1e-6, 1e-8, &mt, &nfev));
+}
+
+TEST_CASE("batch with variance tables: random percolation-like mixtures against the per-point ODE", "[variance_table]") {
+    // Rows of 32 Phi values (Phi in (1e-6, 1 - 1e-6)) at random mixtures: c_a, c_b over six
+    // decades (interior fixed points included), p log-uniform in (1e-3, 700). Every point
+    // returns; tables on and off agree to the requested accuracy; on, the result does not
+    // depend on the thread count.
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    auto log_uniform = [&](double lo, double hi) { return lo * std::pow(hi / lo, unit(rng)); };
+    std::vector<double> g, ca, cb, p, a, Phi, fill;
+    for (int row = 0; row < 24; ++row) {
+        const double c_a = log_uniform(1e-3, 1e3), c_b = log_uniform(1e-3, 1e3), pp = log_uniform(1e-3, 700);
+        for (int k = 0; k < 32; ++k) {
+            const double f = (k + 0.5) / 32;
+            g.push_back(1.0), ca.push_back(c_a), cb.push_back(c_b), p.push_back(pp), a.push_back(1.0);
+            Phi.push_back(k == 0 ? 1e-6 : (k == 31 ? 1 - 1e-6 : f)), fill.push_back(0.5);
+        }
+    }
+    const BatchParams P{g.data(), g.data(), g.data(), g.data(), ca.data(), cb.data(), p.data(), a.data(),
+                        Phi.data(), fill.data(), g.size()};
+    SolveOptions o;
+    o.rtol = 1e-8;
+    const std::vector<Output> outs = {Output::index, Output::phi_core, Output::phi_wall, Output::nfev};
+    auto run = [&](bool tables, int workers) {
+        std::vector<std::vector<double>> cols(outs.size(), std::vector<double>(P.n));
+        std::vector<double*> ptrs;
+        for (auto& c : cols) ptrs.push_back(c.data());
+        std::vector<int> status(P.n);
+        solve_batch(P, o, outs, ptrs.data(), status.data(), workers, tables);
+        return std::make_pair(cols, status);
+    };
+    const auto on = run(true, 2), on1 = run(true, 1), off = run(false, 2);
+    std::size_t served = 0, compared = 0;
+    for (std::size_t i = 0; i < P.n; ++i) {
+        INFO("point " << i << ": c_a " << ca[i] << ", c_b " << cb[i] << ", p " << p[i] << ", Phi " << Phi[i]);
+        CHECK(on.second[i] == on1.second[i]);
+        for (std::size_t j = 0; j < outs.size(); ++j)
+            CHECK((on.first[j][i] == on1.first[j][i] || (std::isnan(on.first[j][i]) && std::isnan(on1.first[j][i]))));
+        if (off.second[i] != STATUS_OK) continue;
+        REQUIRE(on.second[i] == STATUS_OK);
+        ++compared;
+        served += on.first[3][i] < 200;
+        const double io = on.first[0][i], ip = off.first[0][i];
+        CHECK(std::isfinite(io));
+        CHECK(std::fabs(io - ip) <= 10 * o.rtol * ip + 1e-14);  // both paths within ~rtol (seen: 1.1e-8)
+        // closed forms either way (for Phi > 1/2 the per-point path exchanges the labels: 1 - phi')
+        CHECK(std::fabs(on.first[1][i] - off.first[1][i]) <= 1e-15);
+        CHECK(std::fabs(on.first[2][i] - off.first[2][i]) <= 1e-12);
+    }
+    CHECK(compared > P.n / 2);
+    CHECK(served > compared / 3);
 }
