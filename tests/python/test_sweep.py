@@ -121,7 +121,10 @@ def test_threads_and_chunks_bitwise_identical(scene, kw):
     one = sweep(scene, workers=1, **kw)
     two = sweep(scene, workers=2, **kw)
     small = sweep(scene, workers=2, chunk_size=7, **kw)
-    for other in (two, small):
+    # >= 16 chunks on 2 workers: chunks side by side, one C++ thread each (sweep._run_threads)
+    tiny = sweep(scene, workers=2, chunk_size=1, **kw)
+    assert one.status.size >= 16
+    for other in (two, small, tiny):
         assert other.identical(one)
         for name in one.data_vars:
             a, b = one[name].values, other[name].values
