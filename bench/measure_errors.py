@@ -1,5 +1,7 @@
 """Largest errors of drumseg against independent references (mpmath pred8, scipy DOP853,
-quadrature of the loading condition, the first-order size solution). Run: python3 bench/measure_errors.py"""
+quadrature of the loading condition, the first-order size solution, the y-quadrature of the
+percolation map, the tests' own general closure, mpmath pred4, every stepper against pred8).
+Run: python3 bench/measure_errors.py (about 5 s)."""
 import numpy as np, mpmath as mp, drumseg
 from scipy.integrate import solve_ivp, quad
 mp.mp.dps = 40
@@ -70,3 +72,45 @@ for i, p in enumerate(P):
         served += int(ds.nfev.values[i, j] < 200)
 print(f"percolation map (variance table, rtol 1e-8) vs y-quadrature: max relative index error {worst:.2e}, "
       f"{served} of {len(P) * len(F)} points served by the table")
+# 6. general closure: residuals of (B) final3 and (A) final4 at the returned profile (the tests'
+#    own GeneralClosure: a bracketed brentq root of E, no root selection), scaled by their terms
+from conftest import GeneralClosure  # noqa: E402
+worst = 0.0
+for kw in (dict(gamma_a=((1.2, 0.7), (0.9, 1.5)), gamma_c=(1.3, 0.8), p=0.5, a=1.7),
+           dict(gamma_a=((0.8, 1.3), (1.1, 0.6)), gamma_c=(0.9, 1.4), p=-1.0, a=0.8),
+           dict(gamma_a=((1.0, 1.1), (0.9, 1.0)), gamma_c=(1.0, 1.0), p=0.0, a=1.0)):
+    ref = GeneralClosure(kw["gamma_a"], kw["gamma_c"], kw["p"], kw["a"])
+    for Phi in (0.35, 0.8):
+        xs = drumseg.default_x(81)
+        sol = drumseg.solve(drumseg.Mixture(**kw), Phi, x=xs, rtol=1e-11)
+        q = 2 * xs / ((1 - xs) * (1 + xs))
+        for u, phi, F, qq in zip(sol.u_alpha, sol.phi_alpha, sol.F, q):
+            if np.isfinite(phi):
+                worst = max(worst, *map(abs, ref.residuals(u, phi, F, qq)))
+print("general closure: max scaled residual of final3/final4 at the returned profile:", worst)
+# 7. velocity: pred4 (erratum 1) against mpmath, lam from 1e-12 to 1e3
+worst = 0.0
+for lam in (0.0, 1e-12, 1e-3, 1.0, 1e3):
+    g, th, mu = 2.0, 0.6, 0.2
+    xs = np.array([-1 + 1e-12, -0.5, 0.0, 0.7, 1 - 1e-12])
+    sol = drumseg.solve(drumseg.Mixture.surface(3.0), 0.5, flow=drumseg.Flow(g, th, mu, lam), x=xs)
+    C = g * (mp.sin(th) - mu * mp.cos(th))
+    for x, v in zip(xs, sol.v):
+        a = 2 * (1 + mp.mpf(x))
+        ref = mp.sqrt(C * a) if lam == 0 else mp.sqrt(C / lam * -mp.expm1(-lam * a))
+        worst = max(worst, abs(float(ref) - v) / float(ref))
+print("velocity pred4 vs mpmath (lam 0 ... 1e3), max relative error:", worst)
+# 8. every ODE stepper against pred8 (mpmath, as in 1.) at its own tolerance: worst error / rtol
+s, Phi = 10.0, 0.3
+xs = np.array([0.05, 0.3, 0.6, 0.9, 0.99, 0.9999, -0.6])
+lnC = mp.log(Phi) - s * mp.log(1 - mp.mpf(Phi))
+ref = []
+for xi in xs:
+    T = lnC - (s - 1) * (-mp.log((1 - abs(mp.mpf(xi))) * (1 + abs(mp.mpf(xi)))))
+    y = mp.findroot(lambda y: -mp.log(1 + mp.exp(-y)) + s * mp.log(1 + mp.exp(y)) - T, mp.log(Phi / (1 - Phi)))
+    ref.append(float(1 / (1 + mp.exp(-y))))
+ref = np.array(ref)
+for method in ("rk8pd", "rkck", "rkf45", "rk4imp", "msbdf"):
+    worst = max(np.max(np.abs(drumseg.solve(drumseg.Mixture.surface(s), Phi, x=xs, rtol=rt, method=method).u_alpha
+                              - ref)) / rt for rt in (1e-6, 1e-8, 1e-10))
+    print(f"stepper {method}: max |u - pred8| / rtol over rtol 1e-6, 1e-8, 1e-10 (s = 10, Phi = 0.3): {worst:.3g}")
