@@ -499,8 +499,10 @@ def sweep(scene: str, *, outputs: Sequence[str] = ("index", "phi_core", "phi_wal
         ``dask.distributed`` cluster (``client``, else a new client to ``address``, else the
         current client); identical results.
     workers : int, optional
-        Threads per chunk. Default: all cores (threads backend), 1 per task (dask backend,
-        whose worker threads already run chunks side by side). Results do not depend on it.
+        Threads backend: threads in all (default all cores); a map of at least 8 chunks per
+        thread runs its chunks side by side, one thread each, a smaller one shares every chunk
+        among them. Dask backend: threads per task (default 1: dask's worker threads already
+        run chunks side by side). Results do not depend on it.
     progress : bool
         A tqdm progress bar on stderr for maps that take more than about a second.
     chunk_size : int, optional
