@@ -63,7 +63,7 @@ Closure::Closure(const Mixture& m) : m_(m) {
     equal_amplification_ = (m.g_aa == m.g_ba) && (m.g_ab == m.g_bb);
 }
 
-ClosurePoint Closure::at(double u, double q, bool slope) const {
+ClosurePoint Closure::at(double u, double q, bool slope, bool derivative) const {
     // Past |q| ~ 1e150 the quadratic's discriminant would overflow; there x = 1 to all
     // digits and the wall limit is the answer.
     if (std::fabs(q) > 1e150) q = q > 0 ? HUGE_VAL : -HUGE_VAL;
@@ -81,7 +81,7 @@ ClosurePoint Closure::at(double u, double q, bool slope) const {
     } else if (equal_amplification_) {
         // (A) is explicit: phi = c_a m_a u / (c_a m_a u + c_b u_b).
         r.phi = c.gam / c.P;
-        r.dphi_du = (c.gam_u * (1.0 - r.phi) + c.beta_c * r.phi) / c.P;
+        r.dphi_du = derivative ? (c.gam_u * (1.0 - r.phi) + c.beta_c * r.phi) / c.P : NAN;
         r.exists = true;
     } else if (std::isinf(q)) {
         // x -> +-1: divide the quadratic below by q.
@@ -113,16 +113,20 @@ ClosurePoint Closure::at(double u, double q, bool slope) const {
         else phi = (-A1 + sq) / (2 * A2);
         if (!clamp_unit(phi)) return r;
         r.phi = phi;
-        // dphi/du = -E_u / E_phi at fixed q (implicit differentiation of E = 0).
-        const double dSa = m.g_aa - m.g_ab, dSb = m.g_ba - m.g_bb, dD = dSa - dSb;
-        const double Q = Sb + D * phi, dQ = dSb + dD * phi;
-        const double bracket = c.gam * (1 - phi) - c.beta_c * (1 - u) * phi;
-        const double dP = c.gam_u - c.beta_c;
-        const double E_u = dD * X * phi * (1 - phi) + D * a * dP * phi * (1 - phi) -
-                           a * dQ * bracket - (a * Q + q) * (c.gam_u * (1 - phi) + c.beta_c * phi);
-        const double E_phi = 2 * A2 * phi + A1;
-        r.dphi_du = E_phi != 0 ? -E_u / E_phi : NAN;
         r.exists = true;
+        if (derivative) {
+            // dphi/du = -E_u / E_phi at fixed q (implicit differentiation of E = 0).
+            const double dSa = m.g_aa - m.g_ab, dSb = m.g_ba - m.g_bb, dD = dSa - dSb;
+            const double Q = Sb + D * phi, dQ = dSb + dD * phi;
+            const double bracket = c.gam * (1 - phi) - c.beta_c * (1 - u) * phi;
+            const double dP = c.gam_u - c.beta_c;
+            const double E_u = dD * X * phi * (1 - phi) + D * a * dP * phi * (1 - phi) -
+                               a * dQ * bracket - (a * Q + q) * (c.gam_u * (1 - phi) + c.beta_c * phi);
+            const double E_phi = 2 * A2 * phi + A1;
+            r.dphi_du = E_phi != 0 ? -E_u / E_phi : NAN;
+        } else {
+            r.dphi_du = NAN;
+        }
     }
     if (!slope) return r;
     // (B): F = (a P - q) / (a (Q + P)), scaled by sigma; Q = phi S_a + (1-phi) S_b.

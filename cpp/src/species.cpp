@@ -43,7 +43,8 @@ int species_rhs(double t, const double y[], double dydt[], void* params) {
     // side is continued linearly from the boundary, so that it stays smooth and matches the
     // Jacobian: clamping would make u = 0 repelling for the implicit steppers.
     const double u_in = std::fmin(1.0, std::fmax(0.0, u));
-    const ClosurePoint c = r.closure->at(u_in, q, false);
+    // dphi/du only where the continuation needs it (u outside [0, 1]).
+    const ClosurePoint c = r.closure->at(u_in, q, false, u != u_in);
     if (!c.exists) {
         r.broke = true;
         return GSL_EBADFUNC;

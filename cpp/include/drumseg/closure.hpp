@@ -48,7 +48,8 @@ public:
     // phi, dphi/du and F at (u, q). q = +-infinity gives the limit x -> +-1.
     // With slope = false only phi, dphi/du and exists are set (F, psi, valid are left at
     // their defaults): what the species ODE's right-hand side needs, without the logs of psi.
-    ClosurePoint at(double u, double q, bool slope = true) const;
+    // With derivative = false dphi/du is left out too (NaN): phi is the same to the bit.
+    ClosurePoint at(double u, double q, bool slope = true, bool derivative = true) const;
 
     // The limit of u(t) as t -> infinity (x -> 1) from u_start on the deposition
     // half: the next fixed point of du/dt = u - phi(u, q = inf) in the direction
