@@ -28,6 +28,10 @@ Output output_from_name(const std::string& name) {
 
 namespace {
 
+Mixture mixture_at(const BatchParams& P, std::size_t i) {
+    return Mixture{P.g_aa[i], P.g_ab[i], P.g_ba[i], P.g_bb[i], P.c_a[i], P.c_b[i], P.p[i], P.a[i]};
+}
+
 double pick(const Metrics& m, std::size_t nfev, Output o) {
     switch (o) {
         case Output::u0: return m.u0;
@@ -72,13 +76,10 @@ void solve_batch(const BatchParams& P, const SolveOptions& options, const std::v
     // so that one thread builds a mixture's table, not every thread.
     std::vector<std::size_t> starts;
     const std::size_t block = 64, run_max = 1024;
-    auto same_mixture = [&P](std::size_t i, std::size_t j) {
-        return P.g_aa[i] == P.g_aa[j] && P.g_ab[i] == P.g_ab[j] && P.g_ba[i] == P.g_ba[j] && P.g_bb[i] == P.g_bb[j] &&
-               P.c_a[i] == P.c_a[j] && P.c_b[i] == P.c_b[j] && P.p[i] == P.p[j] && P.a[i] == P.a[j];
-    };
     for (std::size_t i = 0; i < P.n; ++i) {
         const std::size_t length = starts.empty() ? 0 : i - starts.back();
-        if (starts.empty() || length == (tables ? run_max : block) || (tables && !same_mixture(i, i - 1)))
+        if (starts.empty() || length == (tables ? run_max : block) ||
+            (tables && !(mixture_at(P, i) == mixture_at(P, i - 1))))
             starts.push_back(i);
     }
     starts.push_back(P.n);
@@ -93,7 +94,7 @@ void solve_batch(const BatchParams& P, const SolveOptions& options, const std::v
             if (b + 1 >= starts.size()) break;
             const std::size_t begin = starts[b], end = starts[b + 1];
             for (std::size_t i = begin; i < end; ++i) {
-                const Mixture m{P.g_aa[i], P.g_ab[i], P.g_ba[i], P.g_bb[i], P.c_a[i], P.c_b[i], P.p[i], P.a[i]};
+                const Mixture m = mixture_at(P, i);
                 try {
                     Metrics tm;
                     std::size_t nfev = 0;

@@ -169,7 +169,7 @@ double Closure::wall_limit(double u_start) const {
         return stop_at(-A / B);
     }
     // Equal amplification (percolation): D = 0 and h(u) = c_b - c_a e^{pu}.
-    if (m_.g_aa == m_.g_ba && m_.g_ab == m_.g_bb) return stop_at(std::log(m_.c_b / m_.c_a) / m_.p);
+    if (equal_amplification_) return stop_at(std::log(m_.c_b / m_.c_a) / m_.p);
     const int n = 256;
     double u_prev = u_start, h_prev = h(u_start);
     for (int k = 1; k <= n; ++k) {

@@ -122,10 +122,7 @@ VarianceTable::VarianceTable(const Closure& closure, double u_f, int side, doubl
 VarianceTable::~VarianceTable() = default;
 
 bool VarianceTable::matches(const Mixture& m, double u_f, int side, double rtol) const {
-    const Mixture& a = impl_->closure.mixture();
-    return a.g_aa == m.g_aa && a.g_ab == m.g_ab && a.g_ba == m.g_ba && a.g_bb == m.g_bb && a.c_a == m.c_a &&
-           a.c_b == m.c_b && a.p == m.p && a.a == m.a && impl_->u_f == u_f && impl_->side == side &&
-           impl_->rtol == rtol;
+    return impl_->closure.mixture() == m && impl_->u_f == u_f && impl_->side == side && impl_->rtol == rtol;
 }
 
 bool VarianceTable::variance(double u0, double* B, std::size_t* nfev) {
@@ -153,8 +150,8 @@ bool VarianceTables::metrics(const Mixture& m, double Phi, double rtol, Metrics*
     // p > 0 only: for p < 0 the closure's layer near u = 1 is below double resolution
     // (docs/limits.md), where the ODE path's conservation check is needed.
     if (!(m.p > 0.0 && m.p <= 700.0) || !(Phi > 0.0 && Phi < 1.0)) return false;
-    if (!(m.g_aa == m.g_ba && m.g_ab == m.g_bb)) return false;
     const Closure closure(m);  // validates
+    if (!closure.equal_amplification()) return false;
     const double u_f = closure.wall_limit(Phi);
     if (!std::isfinite(u_f) || u_f == Phi) return false;
     const int side = Phi > u_f ? +1 : -1;
@@ -172,8 +169,8 @@ bool VarianceTables::metrics(const Mixture& m, double Phi, double rtol, Metrics*
     out->u0 = Phi;  // exact at half fill (MODEL.md section 4)
     out->index = std::sqrt(std::fmax(0.0, B / (Phi * (1.0 - Phi))));
     out->lacey = 1.0 - out->index * out->index;
-    out->phi_core = closure.at(Phi, 0.0).phi;
-    out->phi_wall = closure.at(u_f, HUGE_VAL).phi;
+    out->phi_core = closure.at(Phi, 0.0, false).phi;
+    out->phi_wall = closure.at(u_f, HUGE_VAL, false).phi;
     out->asymmetry = 0.0;
     out->loading_residual = NAN;  // not computed here
     return true;

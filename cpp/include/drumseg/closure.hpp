@@ -17,6 +17,13 @@ struct Mixture {
     double a = 1.0;                                         // slope amplitude
 };
 
+// The same mixture, coefficient by coefficient (exact comparison: a map's points share a
+// mixture only when its columns hold the same doubles).
+inline bool operator==(const Mixture& x, const Mixture& y) {
+    return x.g_aa == y.g_aa && x.g_ab == y.g_ab && x.g_ba == y.g_ba && x.g_bb == y.g_bb && x.c_a == y.c_a &&
+           x.c_b == y.c_b && x.p == y.p && x.a == y.a;
+}
+
 // Throws std::invalid_argument naming the coefficient when one is not a finite
 // positive number (p may be any finite number).
 void validate(const Mixture& m);
