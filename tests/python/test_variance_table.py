@@ -3,7 +3,7 @@
 The table replaces the per-point ODE by one ODE per mixture, dB/du0 = g - B/g, from the
 half-fill identity (MODEL.md section 4). These tests hold it to references that share no code
 with it: the quadrature in y = logit(u) of test_extremes.perc_reference (SciPy DOP853), and,
-for mixtures with an interior fixed point, the per-point ODE path of drumseg.solve. They also
+for mixtures with an interior fixed point, a SciPy integration of the model's equations. They also
 check that the table really served the points (its nfev is a few steps per point), so that a
 silent fall-back to the per-point path cannot pass for the table.
 """
@@ -15,7 +15,8 @@ import math
 import numpy as np
 import pytest
 
-from drumseg import Mixture, solve
+from scipy.integrate import solve_ivp
+
 from drumseg.sweep import sweep
 from test_extremes import perc_reference
 
@@ -63,10 +64,29 @@ def test_other_metrics_are_the_closed_forms(perc_map):
             assert abs(float(pt.phi_core) - phi) <= 1e-15, (p, Phi)
 
 
+def _equal_amplification_reference(c_a, c_b, p, Phi, t_end=60.0):
+    """Index at half fill from the model's equations alone (SciPy, no drumseg code): pred7 in t,
+    du/dt = u - phi, phi = c_a e^{pu} u / (c_a e^{pu} u + c_b (1-u)) (MODEL.md section 2), with
+    the bed integral int (phi - Phi)^2 e^{-t} dt carried along (DOP853, rtol 1e-12); past
+    t_end = 60 the weight e^{-t} < 1e-26 leaves nothing."""
+    def phi(u):
+        m = c_a * math.exp(p * u) * u
+        return m / (m + c_b * (1 - u))
+
+    def rhs(_, y):
+        f = phi(y[0])
+        return [y[0] - f, (f - Phi) ** 2 * math.exp(-_)]
+
+    sol = solve_ivp(rhs, (0.0, t_end), [Phi, 0.0], method="DOP853", rtol=1e-12, atol=[1e-15, 1e-20])
+    assert sol.success, sol.message
+    return math.sqrt(sol.y[1, -1] / (Phi * (1 - Phi)))
+
+
 @pytest.mark.parametrize("c_a, c_b, p", [(1.0, 3.0, 2.0), (1.0, 1.5, 10.0), (0.2, 1.0, 5.0)])
-def test_interior_fixed_point_both_sides_against_per_point_ode(c_a, c_b, p):
+def test_interior_fixed_point_both_sides_against_independent_integration(c_a, c_b, p):
     """c_a e^{p u*} = c_b: a stable interior fixed point u*, approached from above and from
-    below; the table on each side against the per-point ODE path of solve()."""
+    below; the table on each side against an integration of the model's equations by SciPy,
+    and phi_wall = phi(u*) = u*."""
     u_star = math.log(c_b / c_a) / p
     Phi = np.concatenate([np.linspace(0.03, 0.97, 16), [u_star - 0.05, u_star + 0.05]])
     Phi = np.sort(Phi[(Phi > 0) & (Phi < 1)])
@@ -75,9 +95,9 @@ def test_interior_fixed_point_both_sides_against_per_point_ode(c_a, c_b, p):
                progress=False)
     served = 0
     for k, ph in enumerate(Phi):
-        sol = solve(Mixture(gamma_c=(c_a, c_b), p=p), ph, x=[], rtol=1e-12)
+        ref = _equal_amplification_reference(c_a, c_b, p, float(ph))
         got = float(ds.index.values[k])
-        assert abs(got - sol.index) <= 10 * RTOL * sol.index + 1e-14, (ph, got, sol.index)
-        assert abs(float(ds.phi_wall.values[k]) - sol.phi_wall) <= 1e-12, ph
+        assert abs(got - ref) <= 10 * RTOL * ref + 1e-14, (ph, got, ref)
+        assert abs(float(ds.phi_wall.values[k]) - u_star) <= 1e-12, ph
         served += int(ds.nfev.values[k] < TABLE_NFEV)
     assert served >= len(Phi) // 2, ds.nfev.values
