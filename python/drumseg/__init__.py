@@ -9,11 +9,13 @@ docs/model.md. Quick start::
     sol.index, sol.phi_core, sol.phi_wall
 """
 
-from . import _core
+from . import _core, registry
 from .scenes import Drum, Flow, Mixture
 from .solution import Solution, default_x, solve
-from .sweep import save, sweep  # drumseg.sweep is the function (API.md); the module stays importable by name
+from .files import save
+from .sweeps import MapInterrupted, sweep
 
 __version__ = _core.__version__
 
-__all__ = ["Mixture", "Drum", "Flow", "Solution", "solve", "sweep", "save", "default_x", "__version__", "_core"]
+__all__ = ["Mixture", "Drum", "Flow", "Solution", "solve", "sweep", "save", "MapInterrupted", "default_x",
+           "registry", "__version__", "_core"]

@@ -8,47 +8,36 @@ build the paper's scenes; the constructor takes the general case.
 
 from __future__ import annotations
 
-import math
+import numbers
 from dataclasses import dataclass, field
 from typing import Sequence, Tuple, Union
 
-from . import _core
+import numpy as np
+
+from . import _core, checks
 
 __all__ = ["Mixture", "Drum", "Flow"]
 
 Number = Union[int, float]
 
 
-def _finite(value, name: str, allowed: str = "a finite real number") -> float:
-    """float(value), or a ValueError naming the parameter and what it may be."""
-    if isinstance(value, (bool, complex)) or isinstance(value, str):
-        raise ValueError(f"{name} must be {allowed}, got {value!r}")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be {allowed}, got {value!r}") from None
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be {allowed}, got {v}")
-    return v
-
-
-def _positive(value, name: str) -> float:
-    v = _finite(value, name, "a finite number > 0")
-    if not v > 0:
-        raise ValueError(f"{name} must be a finite number > 0, got {v}")
-    return v
-
-
-def _pair(value, name: str, allowed: str) -> Tuple[float, float]:
+def _pair(value, name: str, kind: str, note: str) -> Tuple[float, float]:
     """A number for both species, or a pair (alpha, beta)."""
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        v = _finite(value, name, allowed)
+    if isinstance(value, (numbers.Real, np.ndarray)) and not isinstance(value, (bool, np.bool_)):
+        v = checks.real(value, name, kind, note)
         return (v, v)
     try:
         a, b = value
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number or a pair (alpha, beta), each {allowed}, got {value!r}") from None
-    return (_finite(a, name, allowed), _finite(b, name, allowed))
+        raise ValueError(f"{name} must be a number or a pair (alpha, beta), each {checks.RANGES[kind][0]} "
+                         f"({note}), got {value!r}") from None
+    return (checks.real(a, f"{name}[0]", kind, note), checks.real(b, f"{name}[1]", kind, note))
+
+
+def _registry():
+    from . import registry  # registry builds Mixtures: imported when first needed
+
+    return registry
 
 
 @dataclass(frozen=True)
@@ -85,54 +74,48 @@ class Mixture:
         except (TypeError, ValueError):
             raise ValueError("gamma_c must be a pair (c_a, c_b)") from None
         names = ("gamma_a[0][0]", "gamma_a[0][1]", "gamma_a[1][0]", "gamma_a[1][1]")
-        ga = [_positive(v, n) for v, n in zip((g_aa, g_ab, g_ba, g_bb), names)]
-        gc = (_positive(c_a, "gamma_c[0]"), _positive(c_b, "gamma_c[1]"))
+        ga = [checks.real(v, n, "pos", "amplification coefficient") for v, n in zip((g_aa, g_ab, g_ba, g_bb), names)]
+        gc = tuple(checks.real(v, n, "pos", "capture coefficient") for v, n in zip((c_a, c_b), ("gamma_c[0]", "gamma_c[1]")))
         object.__setattr__(self, "gamma_a", ((ga[0], ga[1]), (ga[2], ga[3])))
         object.__setattr__(self, "gamma_c", gc)
-        object.__setattr__(self, "p", _finite(self.p, "p", "a finite number"))
-        object.__setattr__(self, "a", _positive(self.a, "a"))
+        object.__setattr__(self, "p", checks.real(self.p, "p", "real", "percolation screening exponent"))
+        object.__setattr__(self, "a", checks.real(self.a, "a", "pos", "slope-function amplitude"))
 
-    # -- the paper's scenes -------------------------------------------------
+    # -- the paper's scenes (drumseg.registry holds their parameters and coefficients) ---------
     @classmethod
-    def identical(cls) -> "Mixture":
+    def identical(cls, a: Number = 1.0) -> "Mixture":
         """Identical species: u = phi = Phi everywhere (pred10)."""
-        return cls(scene="identical")
+        return _registry().scene("identical").mixture(a=a)
 
     @classmethod
-    def surface(cls, s: Number, gamma_a: Number = 1.0, gamma_c: Number = 1.0) -> "Mixture":
+    def surface(cls, s: Number, gamma_a: Number = 1.0, gamma_c: Number = 1.0, a: Number = 1.0) -> "Mixture":
         """Grains differing only in surface properties: c_a = s gamma_c, c_b = gamma_c.
 
         s > 1 makes alpha the rougher species (captured more easily), which gathers
         in the core. Solved in closed form (pred8).
         """
-        s = _positive(s, "s")
-        g = _positive(gamma_a, "gamma_a")
-        c = _positive(gamma_c, "gamma_c")
-        return cls(((g, g), (g, g)), (s * c, c), scene="surface", params={"s": s})
+        return _registry().scene("surface").mixture(s=s, gamma_a=gamma_a, gamma_c=gamma_c, a=a)
 
     @classmethod
-    def size(cls, theta: Number, gamma_a: Number = 1.0, gamma_c: Number = 1.0) -> "Mixture":
+    def size(cls, theta: Number, gamma_a: Number = 1.0, gamma_c: Number = 1.0, a: Number = 1.0) -> "Mixture":
         """Grains differing slightly in size (pred12-14): g_ab = g(1+theta), g_ba = g(1-theta).
 
         Species beta is the larger for theta > 0. theta must be in (-1, 1).
         """
-        theta = _finite(theta, "theta", "a finite number in (-1, 1)")
-        if not -1.0 < theta < 1.0:
-            raise ValueError(f"theta must be in (-1, 1) so that every amplification stays > 0, got {theta}")
-        g = _positive(gamma_a, "gamma_a")
-        c = _positive(gamma_c, "gamma_c")
-        return cls(((g, g * (1 + theta)), (g * (1 - theta), g)), (c, c), scene="size", params={"theta": theta})
+        return _registry().scene("size").mixture(theta=theta, gamma_a=gamma_a, gamma_c=gamma_c, a=a)
 
     @classmethod
-    def percolation(cls, p: Number, gamma_a: Number = 1.0, gamma_c: Number = 1.0) -> "Mixture":
+    def percolation(cls, p: Number, gamma_a: Number = 1.0, gamma_c: Number = 1.0, a: Number = 1.0) -> "Mixture":
         """Grains differing widely in size: percolation screening m_alpha = exp(p u_alpha).
 
         Species alpha is the smaller for p > 0 and gathers in the core (MODEL.md erratum 3).
         """
-        p = _finite(p, "p", "a finite number")
-        g = _positive(gamma_a, "gamma_a")
-        c = _positive(gamma_c, "gamma_c")
-        return cls(((g, g), (g, g)), (c, c), p=p, scene="percolation", params={"p": p})
+        return _registry().scene("percolation").mixture(p=p, gamma_a=gamma_a, gamma_c=gamma_c, a=a)
+
+    @classmethod
+    def from_scene(cls, scene: str, **params) -> "Mixture":
+        """The mixture of any registered scene by name, e.g. ``Mixture.from_scene("size", theta=0.1)``."""
+        return _registry().scene(scene).mixture(**params)
 
     # -- derived ------------------------------------------------------------
     @property
@@ -164,10 +147,8 @@ class Drum:
     fill: float = 0.5
 
     def __post_init__(self):
-        f = _finite(self.fill, "fill", "in (0, 1) (filled fraction of the cross-section)")
-        if not 0.0 < f < 1.0:
-            raise ValueError(f"fill must be in (0, 1) (filled fraction of the cross-section), got {f}")
-        object.__setattr__(self, "fill", f)
+        object.__setattr__(self, "fill", checks.real(self.fill, "fill", "frac",
+                                                     "filled fraction of the drum cross-section"))
 
     def geometry(self) -> dict:
         """Chord half-angle beta, cot(beta) and the bed areas in units of L^2."""
@@ -199,10 +180,11 @@ class Flow:
     lam: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "g", _finite(self.g, "g", "a finite number > 0"))
-        object.__setattr__(self, "theta_r", _pair(self.theta_r, "theta_r", "in (0, pi/2) radians"))
-        object.__setattr__(self, "mu", _pair(self.mu, "mu", "a finite number >= 0"))
-        object.__setattr__(self, "lam", _finite(self.lam, "lam", "a finite number >= 0"))
+        object.__setattr__(self, "g", checks.real(self.g, "g", "pos", "dimensionless gravity g / (omega^2 L)"))
+        object.__setattr__(self, "theta_r", _pair(self.theta_r, "theta_r", "real", "dynamic angle of repose, "
+                                                  "radians in (0, pi/2)"))
+        object.__setattr__(self, "mu", _pair(self.mu, "mu", "nonneg", "Coulomb friction coefficient"))
+        object.__setattr__(self, "lam", checks.real(self.lam, "lam", "nonneg", "collisional loss lambda*"))
         self.to_core()  # validates ranges and C > 0 in C++
 
     def to_core(self) -> "_core.Flow":
