@@ -3,6 +3,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
 #include <cmath>
 #include <string>
 
@@ -14,14 +15,34 @@ using namespace drumseg;
 
 namespace {
 using Column = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// A flag another Python thread sets to stop a running solve_batch (e.g. a sweep driver
+// whose main thread got KeyboardInterrupt); the workers read it between points.
+struct CancelToken {
+    std::atomic<bool> flag{false};
+};
+
+// Called by solve_batch's waiting thread every 50 ms: Ctrl-C (a pending KeyboardInterrupt
+// or any exception from a Python signal handler) stops the batch. Leaves the Python error set.
+bool python_signal_pending() {
+    py::gil_scoped_acquire gil;
+    return PyErr_CheckSignals() != 0;
 }
+}  // namespace
 
 void bind_batch(py::module_& m) {
+    py::register_exception<Cancelled>(m, "Cancelled", PyExc_RuntimeError);
+    py::class_<CancelToken>(m, "CancelToken",
+                            "Stops a running solve_batch from another thread: pass it as cancel=, then call "
+                            "cancel(); the batch raises Cancelled after its threads stopped.")
+        .def(py::init<>())
+        .def("cancel", [](CancelToken& t) { t.flag.store(true); }, "Ask every solve_batch using this token to stop")
+        .def_property_readonly("cancelled", [](const CancelToken& t) { return t.flag.load(); });
     m.def("output_names", &output_names, "Names accepted by solve_batch(outputs=...)");
     m.def(
         "solve_batch",
         [](py::dict columns, const std::vector<std::string>& outputs, double rtol, const std::string& method,
-           int workers, std::size_t nmax, double hmin, bool variance_tables) {
+           int workers, std::size_t nmax, double hmin, bool variance_tables, CancelToken* cancel) {
             static const char* names[] = {"g_aa", "g_ab", "g_ba", "g_bb", "c_a", "c_b", "p", "a", "Phi", "fill"};
             std::vector<Column> cols;
             py::ssize_t n = -1;
@@ -59,10 +80,16 @@ void bind_batch(py::module_& m) {
             }
             py::array_t<int> status(n);
             int* sp = status.mutable_data();
+            BatchControl control;
+            std::atomic<bool> interrupt_flag{false};
+            control.cancel = cancel ? &cancel->flag : &interrupt_flag;
+            bool interrupted = false;
+            control.poll = [&interrupted] { return interrupted = python_signal_pending(); };
             {
                 py::gil_scoped_release release;
-                solve_batch(P, opt, outs, ptrs.data(), sp, workers, variance_tables);
+                solve_batch(P, opt, outs, ptrs.data(), sp, workers, variance_tables, control);
             }
+            if (interrupted) throw py::error_already_set();  // the KeyboardInterrupt, after the join
             py::dict d;
             for (std::size_t j = 0; j < outs.size(); ++j) d[py::str(outputs[j])] = result[j];
             d["status"] = status;
@@ -70,9 +97,17 @@ void bind_batch(py::module_& m) {
         },
         py::arg("columns"), py::arg("outputs"), py::arg("rtol") = 1e-8, py::arg("method") = "auto",
         py::arg("workers") = 0, py::arg("nmax") = 200000, py::arg("hmin") = 1e-14, py::arg("variance_tables") = false,
+        py::arg("cancel") = py::none(),
         "Solve many points: columns g_aa, g_ab, g_ba, g_bb, c_a, c_b, p, a, Phi, fill (1-D float64, equal length); "
         "returns a dict output name -> array and 'status' (int32, >= 0 success). variance_tables: serve "
         "percolation-like points of a half-filled drum from one ODE per mixture (for maps whose consecutive "
-        "points share a mixture and differ in Phi; see docs/methods.md).");
+        "points share a mixture and differ in Phi; see docs/methods.md). cancel: a CancelToken; once cancelled, "
+        "the batch stops between points and raises Cancelled. Ctrl-C stops it within about 0.1 s plus one point "
+        "and raises KeyboardInterrupt. An error of the run itself (MemoryError, RuntimeError) is raised after "
+        "the threads stopped; no partial result is returned.");
+    m.def(
+        "_inject_batch_fault", &testing::inject_batch_fault, py::arg("index"), py::arg("kind"),
+        "Test hook: the batch point with this index throws (kind 1: bad_alloc -> MemoryError, 2: runtime_error); "
+        "index -1 disables it. Process-wide: tests only.");
     m.def("status_message", &status_message, py::arg("status"), "Message of a status code");
 }

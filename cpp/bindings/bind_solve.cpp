@@ -69,4 +69,12 @@ void bind_solve(py::module_& m) {
         py::arg("mixture"), py::arg("Phi"), py::arg("fill"), py::arg("flow"), py::arg("x"), py::arg("rtol") = 1e-8,
         py::arg("method") = "auto", py::arg("atol") = -1.0, py::arg("nmax") = 200000, py::arg("hmin") = 1e-14,
         "Solve one parameter point; returns a dict of profile arrays and metrics");
+    m.def(
+        "choose_method",
+        [](const Mixture& mixture, double Phi, double fill, double rtol) {
+            return method_name(resolved_method(mixture, Phi, fill, rtol));
+        },
+        py::arg("mixture"), py::arg("Phi"), py::arg("fill"), py::arg("rtol"),
+        "The method solve(..., method='auto') runs at this point, by its canonical name ('closed-form', "
+        "'ode-rk8pd', ...): the rule of docs/methods.md, applied to the exchanged labels where solve exchanges them");
 }

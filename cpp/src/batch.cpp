@@ -2,7 +2,12 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <exception>
+#include <mutex>
+#include <new>
 #include <stdexcept>
 #include <thread>
 
@@ -28,6 +33,15 @@ Output output_from_name(const std::string& name) {
 
 namespace {
 
+std::atomic<long> fault_index{-1};
+std::atomic<int> fault_kind{0};
+
+void maybe_inject_fault(std::size_t i) {
+    if (static_cast<long>(i) != fault_index.load(std::memory_order_relaxed)) return;
+    if (fault_kind.load() == 1) throw std::bad_alloc();
+    throw std::runtime_error("injected failure at point " + std::to_string(i) + " (test hook)");
+}
+
 Mixture mixture_at(const BatchParams& P, std::size_t i) {
     return Mixture{P.g_aa[i], P.g_ab[i], P.g_ba[i], P.g_bb[i], P.c_a[i], P.c_b[i], P.p[i], P.a[i]};
 }
@@ -48,8 +62,16 @@ double pick(const Metrics& m, std::size_t nfev, Output o) {
 
 }  // namespace
 
+namespace testing {
+void inject_batch_fault(long index, int kind) {
+    fault_kind.store(kind);
+    fault_index.store(index);
+}
+}  // namespace testing
+
 void solve_batch(const BatchParams& P, const SolveOptions& options, const std::vector<Output>& outputs,
-                 double* const* out, int* status, int workers, bool variance_tables) {
+                 double* const* out, int* status, int workers, bool variance_tables,
+                 const BatchControl& control) {
     Wants wants;
     wants.index = wants.loading = wants.asymmetry = wants.phi_wall = false;
     for (Output o : outputs) {
@@ -85,43 +107,106 @@ void solve_batch(const BatchParams& P, const SolveOptions& options, const std::v
     starts.push_back(P.n);
     std::atomic<std::size_t> next{0};
 
-    auto work = [&]() {
-        PointSolver solver(options);
-        VarianceTables table_cache;
+    // Stops: the caller's flag (read between points) and the first failure of any thread,
+    // carried out of the pool and rethrown below.
+    std::atomic<bool> own_cancel{false};
+    std::atomic<bool>& cancel = control.cancel ? *control.cancel : own_cancel;
+    std::atomic<bool> failed{false};
+    std::exception_ptr failure;
+    std::mutex failure_mutex;
+    auto stopping = [&] {
+        return failed.load(std::memory_order_relaxed) || cancel.load(std::memory_order_relaxed);
+    };
+
+    auto solve_block = [&](PointSolver& solver, VarianceTables& table_cache, std::size_t begin, std::size_t end) {
         const std::vector<double> no_x;
-        for (;;) {
-            const std::size_t b = next.fetch_add(1);
-            if (b + 1 >= starts.size()) break;
-            const std::size_t begin = starts[b], end = starts[b + 1];
-            for (std::size_t i = begin; i < end; ++i) {
-                const Mixture m = mixture_at(P, i);
-                try {
-                    Metrics tm;
-                    std::size_t nfev = 0;
-                    if (tables && P.fill[i] == 0.5 && table_cache.metrics(m, P.Phi[i], options.rtol, &tm, &nfev)) {
-                        status[i] = STATUS_OK;
-                        for (std::size_t j = 0; j < outputs.size(); ++j) out[j][i] = pick(tm, nfev, outputs[j]);
-                        continue;
-                    }
-                    const Solution s = solver.solve(m, P.Phi[i], P.fill[i], nullptr, no_x, wants);
-                    status[i] = s.status;
-                    const bool ok = status_success(s.status);
-                    for (std::size_t j = 0; j < outputs.size(); ++j)
-                        out[j][i] = ok || outputs[j] == Output::nfev ? pick(s.metrics, s.nfev, outputs[j]) : NAN;
-                } catch (const std::invalid_argument&) {
-                    status[i] = STATUS_INVALID_INPUT;
-                    for (std::size_t j = 0; j < outputs.size(); ++j) out[j][i] = NAN;
+        for (std::size_t i = begin; i < end && !stopping(); ++i) {
+            maybe_inject_fault(i);
+            const Mixture m = mixture_at(P, i);
+            try {
+                Metrics tm;
+                std::size_t nfev = 0;
+                if (tables && P.fill[i] == 0.5 && table_cache.metrics(m, P.Phi[i], options.rtol, &tm, &nfev)) {
+                    status[i] = STATUS_OK;
+                    for (std::size_t j = 0; j < outputs.size(); ++j) out[j][i] = pick(tm, nfev, outputs[j]);
+                    continue;
                 }
+                const Solution s = solver.solve(m, P.Phi[i], P.fill[i], nullptr, no_x, wants);
+                status[i] = s.status;
+                const bool ok = status_success(s.status);
+                for (std::size_t j = 0; j < outputs.size(); ++j)
+                    out[j][i] = ok || outputs[j] == Output::nfev ? pick(s.metrics, s.nfev, outputs[j]) : NAN;
+            } catch (const std::invalid_argument&) {
+                status[i] = STATUS_INVALID_INPUT;
+                for (std::size_t j = 0; j < outputs.size(); ++j) out[j][i] = NAN;
             }
         }
     };
-    if (nthreads == 1) {
+    auto work = [&]() {
+        try {
+            PointSolver solver(options);
+            VarianceTables table_cache;
+            for (;;) {
+                const std::size_t b = next.fetch_add(1);
+                if (b + 1 >= starts.size() || stopping()) break;
+                solve_block(solver, table_cache, starts[b], starts[b + 1]);
+            }
+        } catch (...) {
+            // Not a bad point but a broken run (bad_alloc, GSL allocation): keep the first.
+            std::lock_guard<std::mutex> lock(failure_mutex);
+            if (!failure) failure = std::current_exception();
+            failed.store(true);
+        }
+    };
+
+    bool polled_stop = false;
+    if (nthreads == 1 && !control.poll) {
         work();
-        return;
+    } else {
+        // The calling thread waits in slices, so that control.poll can ask for a stop.
+        std::mutex done_mutex;
+        std::condition_variable done_cv;
+        std::size_t running = 0;
+        std::vector<std::thread> pool;
+        auto join_all = [&] {
+            for (auto& t : pool) t.join();
+        };
+        try {
+            for (std::size_t k = 0; k < nthreads; ++k) {
+                {
+                    std::lock_guard<std::mutex> lock(done_mutex);
+                    ++running;
+                }
+                pool.emplace_back([&] {
+                    work();
+                    std::lock_guard<std::mutex> lock(done_mutex);
+                    --running;
+                    done_cv.notify_all();
+                });
+            }
+        } catch (...) {  // a thread could not start: stop the others, then report it
+            failed.store(true);
+            join_all();
+            throw;
+        }
+        const auto slice = std::chrono::duration<double>(control.poll_seconds);
+        std::unique_lock<std::mutex> lock(done_mutex);
+        while (running > 0) {
+            done_cv.wait_for(lock, slice, [&] { return running == 0; });
+            if (running == 0 || !control.poll || polled_stop) continue;
+            lock.unlock();
+            if (control.poll()) {
+                polled_stop = true;
+                cancel.store(true);
+            }
+            lock.lock();
+        }
+        lock.unlock();
+        join_all();
     }
-    std::vector<std::thread> pool;
-    for (std::size_t k = 0; k < nthreads; ++k) pool.emplace_back(work);
-    for (auto& t : pool) t.join();
+    if (polled_stop) return;
+    if (failure) std::rethrow_exception(failure);
+    if (cancel.load()) throw Cancelled();
 }
 
 }  // namespace drumseg

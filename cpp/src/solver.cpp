@@ -169,7 +169,35 @@ std::vector<double> asymmetry_grid() {
     return t;
 }
 
+// A trace of beta (Phi -> 1) would live in the digits of u ~ 1 on the ODE path: solve for
+// beta instead, exchanging the species' labels (exact for p = 0; S, P, Q and so F are
+// symmetric in the labels), and map back.
+// (p < 0 is left alone: exchanged, its screening layer at u_alpha ~ 1 - e^{p} becomes
+// resolvable in u_beta and stiff enough to stall msbdf, while unexchanged it is below the
+// rounding of u and harmless for p >= -50.)
+bool exchanges_labels(const Mixture& m, const Closure& closure, double Phi, Method method) {
+    const bool exchangeable = m.p == 0.0 || (closure.equal_amplification() && m.p > 0.0 && m.p < 700.0);
+    return Phi > 0.5 && exchangeable && method != Method::closed_form;
+}
+
+// With percolation (equal amplification only) the screening e^{p u_alpha} moves to the new
+// beta: phi_beta = c_b e^{-p} e^{p u'} u' / (c_b e^{-p} e^{p u'} u' + c_a (1-u')), u' = u_beta,
+// i.e. the same closure with c_a' = c_b e^{-p}, c_b' = c_a, p' = p.
+Mixture labels_exchanged(const Mixture& m) {
+    return Mixture{m.g_bb, m.g_ba, m.g_ab, m.g_aa, m.c_b * std::exp(-m.p), m.c_a, m.p, m.a};
+}
+
 }  // namespace
+
+Method resolved_method(const Mixture& mixture, double Phi, double fill, double rtol) {
+    validate_Phi(Phi);
+    make_fill(fill);
+    validate_rtol(rtol);
+    const Closure closure(mixture);
+    const Method method = choose_method(closure, Phi, rtol);
+    if (!exchanges_labels(mixture, closure, Phi, method)) return method;
+    return choose_method(Closure(labels_exchanged(mixture)), 1.0 - Phi, rtol);  // as solve_exchanged's solve
+}
 
 PointSolver::PointSolver(const SolveOptions& options) : opts_(options) {
     disable_gsl_abort();
@@ -204,11 +232,9 @@ Solution solve(const Mixture& mixture, double Phi, double fill, const Flow* flow
 
 Solution PointSolver::solve_exchanged(const Mixture& m, double Phi, double fill, const Flow* flow,
                                      const std::vector<double>& x, const Wants& wants) {
-    // With percolation (equal amplification only) the screening e^{p u_alpha} moves to the new
-    // beta: phi_beta = c_b e^{-p} e^{p u'} u' / (c_b e^{-p} e^{p u'} u' + c_a (1-u')), u' = u_beta,
-    // i.e. the same closure with c_a' = c_b e^{-p}, c_b' = c_a, p' = p. (F is not invariant
-    // then, since P scales by e^{-p u_alpha}: it is recomputed below with the original closure.)
-    const Mixture swapped{m.g_bb, m.g_ba, m.g_ab, m.g_aa, m.c_b * std::exp(-m.p), m.c_a, m.p, m.a};
+    // (F is not invariant for p != 0, since P scales by e^{-p u_alpha}: it is recomputed below
+    // with the original closure.)
+    const Mixture swapped = labels_exchanged(m);
     Flow flow_swapped;
     if (flow) flow_swapped = Flow{flow->g, flow->theta_b, flow->theta_a, flow->mu_b, flow->mu_a, flow->lam};
     // This solver's own workspaces (1 - Phi < 1/2: no second exchange).
@@ -251,15 +277,7 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
         throw std::invalid_argument(
             "method 'closed-form' needs the surface scene (equal amplification and p = 0); use 'auto' or an "
             "ODE stepper");
-    // A trace of beta (Phi -> 1) would live in the digits of u ~ 1 on the ODE path: solve for
-    // beta instead, exchanging the species' labels (exact for p = 0; S, P, Q and so F are
-    // symmetric in the labels), and map back.
-    const bool exchangeable =
-        mixture.p == 0.0 || (closure.equal_amplification() && mixture.p > 0.0 && mixture.p < 700.0);
-    // (p < 0 is left alone: exchanged, its screening layer at u_alpha ~ 1 - e^{p} becomes
-    // resolvable in u_beta and stiff enough to stall msbdf, while unexchanged it is below the
-    // rounding of u and harmless for p >= -50.)
-    if (Phi > 0.5 && exchangeable && method != Method::closed_form)
+    if (exchanges_labels(mixture, closure, Phi, method))
         return solve_exchanged(mixture, Phi, fill_fraction, flow, x, wants);
     const double atol = options.atol > 0 ? options.atol : options.rtol * std::fmin(Phi, 1.0 - Phi);
     SpeciesPath* path = &path_for(method, atol);

@@ -5,7 +5,10 @@
 // not depend on it.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
+#include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -25,6 +28,23 @@ struct BatchParams {
     std::size_t n;
 };
 
+// Thrown by solve_batch when its cancel flag was set before the batch finished: points
+// never reached keep NaN, and no partial result is meant to be used.
+struct Cancelled : std::runtime_error {
+    Cancelled() : std::runtime_error("solve_batch was cancelled before every point was solved") {}
+};
+
+// How the calling thread of a batch is told to stop. `cancel` (may be null) is an atomic
+// flag that the workers read between points; `poll` (may be empty) is called by the calling
+// thread about every `poll_seconds` while the workers run (the Python binding checks for
+// Ctrl-C there): when it returns true the flag is set, the workers are joined and
+// solve_batch returns normally (the caller knows why it asked to stop).
+struct BatchControl {
+    std::atomic<bool>* cancel = nullptr;
+    std::function<bool()> poll;
+    double poll_seconds = 0.05;
+};
+
 // Solves every point; out[j][i] is output j at point i, status[i] the point's code
 // (status.hpp; STATUS_INVALID_INPUT for a point the model rejects). A failing point
 // gets NaN and its status and never stops the batch. workers <= 0: all cores.
@@ -32,7 +52,18 @@ struct BatchParams {
 // mixture (variance_table.hpp); worth it when consecutive points share a mixture and
 // differ in Phi (a map with Phi as its last axis). Either way results do not depend on
 // the other points of the batch, only on this flag.
+// Anything a point throws other than std::invalid_argument (bad_alloc, a GSL allocation
+// failure) stops the other threads at their next point and is rethrown here, whatever the
+// thread count. A set cancel flag (control.cancel) throws Cancelled after the threads joined,
+// unless control.poll asked for the stop.
 void solve_batch(const BatchParams& params, const SolveOptions& options, const std::vector<Output>& outputs,
-                 double* const* out, int* status, int workers, bool variance_tables = false);
+                 double* const* out, int* status, int workers, bool variance_tables = false,
+                 const BatchControl& control = BatchControl{});
+
+namespace testing {
+// Test-only fault injection: the point with this index throws (kind 1: std::bad_alloc,
+// 2: std::runtime_error) instead of being solved; -1 (the default) disables it. Process-wide.
+void inject_batch_fault(long index, int kind);
+}  // namespace testing
 
 }  // namespace drumseg

@@ -75,6 +75,9 @@ Solution solve(const Mixture& mixture, double Phi, double fill, const Flow* flow
 
 // The method "auto" resolves to (documented in docs/methods.md).
 Method choose_method(const Closure& closure, double Phi, double rtol);
+// What solve() with method "auto" runs at this point (the labels exchanged for Phi > 1/2
+// where solve() does so); validates Phi, fill, rtol and the mixture like solve().
+Method resolved_method(const Mixture& mixture, double Phi, double fill, double rtol);
 
 void validate_Phi(double Phi);
 void validate_rtol(double rtol);
