@@ -33,13 +33,14 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from . import plot
+from .printed import pert6, pert11, perc3_profile, size_first_order
 from .scenes import Drum, Mixture
 from .solution import Solution, default_x, solve
+from . import sweep  # the public function drumseg.sweep
 
 __all__ = [
     "PHI", "THETA", "SMOOTH", "ROUGH", "P_PERC", "FIGURES", "make_figures",
     "fig03", "fig04", "fig05", "fig06", "fig07", "fig08", "fig09", "fig10", "fig_drum", "fig_map",
-    "pert6", "pert11", "perc3_printed", "size_first_order",
 ]
 
 PHI = 0.5                 # the paper: "The mean number fraction has been set to 0.5 in all the cases"
@@ -53,92 +54,6 @@ DPI = 120
 
 _X = default_x(801)       # clustered towards x = +-1 where the profiles are steepest
 _C_ALPHA, _C_BETA = "C0", "C1"
-
-
-# ------------------------------------------------------------ printed / reference formulas
-def pert6(x, theta: float, gc_over_ga: float, Phi: float) -> Tuple[np.ndarray, np.ndarray]:
-    """The paper's pert6 as printed (very smooth grains), (u_alpha, phi_alpha).
-
-    u = Phi + theta (g_c/g_a) Phi(1-Phi) ln(1-x^2), phi = Phi + theta (g_c/g_a) Phi(1-Phi) [1 + ln(1-x^2)].
-    MODEL.md erratum 4: this does not follow from the model's equations.
-    """
-    x = np.asarray(x, float)
-    L = np.log1p(-x * x)
-    k = theta * gc_over_ga * Phi * (1.0 - Phi)
-    return Phi + k * L, Phi + k * (1.0 + L)
-
-
-def pert11(x, theta: float, Phi: float) -> Tuple[np.ndarray, np.ndarray]:
-    """The paper's pert11 as printed (very rough grains), (u_alpha, phi_alpha).
-
-    u = Phi - theta Phi(1-Phi) ln(1-x^2), phi = Phi - theta Phi(1-Phi) [1 + ln(1-x^2)].
-    MODEL.md erratum 4: the model gives it only where K0 ~ g_c/g_a (large a).
-    """
-    x = np.asarray(x, float)
-    L = np.log1p(-x * x)
-    k = theta * Phi * (1.0 - Phi)
-    return Phi - k * L, Phi - k * (1.0 + L)
-
-
-def perc3_printed(u, p: float) -> np.ndarray:
-    """The paper's perc3 as printed: phi = u / (u + (1-u) e^{+p u}) (MODEL.md erratum 3).
-
-    It equals the model's percolation closure u e^{pu}/(u e^{pu} + 1 - u) with p -> -p,
-    so the printed profile is ``solve(Mixture.percolation(-p), ...)``.
-    """
-    u = np.asarray(u, float)
-    return u / (u + (1.0 - u) * np.exp(p * u))
-
-
-def size_first_order(x, mixture: Mixture, Phi: float) -> Tuple[np.ndarray, np.ndarray]:
-    """First order in theta of the small-size scene, half-filled drum (MODEL.md section 5).
-
-    From (A) and (B) linearised about u = phi = Phi: ``phi' - u' = -(g_a/g_c) K0 Phi(1-Phi)``
-    with ``K0 = (a g_c - q)/(a g_a + q)``, ``q = 2x/(1-x^2)``, and ``du'/dt = u' - phi'``,
-    ``u'(0) = 0``. The right-hand side does not involve u', so
-    ``u'(x) = (g_a/g_c) Phi(1-Phi) J(x)``, ``J = int_0^x K0 q dx``, which is elementary:
-    with A = a g_a, B = a g_c and r1,2 = (1 +- sqrt(1+A^2))/A the roots of A x^2 - 2x - A,
-
-        J(x) = -t - (A+B)/sqrt(1+A^2) [r1 ln|1 - x/r1| - r2 ln|1 - x/r2|],   t = -ln(1-x^2).
-
-    J diverges at x = r2 < 0 (erosion half, a g_a + q = 0: F -> 1), the first-order
-    counterpart of the nonlinear closure losing its root; NaN is returned for x <= r2.
-
-    Parameters
-    ----------
-    x : array_like
-        Points in (-1, 1).
-    mixture : Mixture
-        A ``Mixture.size(theta, gamma_a, gamma_c)`` scene.
-    Phi : float
-        Mean number fraction of alpha.
-
-    Returns
-    -------
-    (u_alpha, phi_alpha) : tuple of ndarray
-        Phi + theta u', Phi + theta phi'.
-    """
-    if mixture.scene != "size":
-        raise ValueError(f"size_first_order needs a Mixture.size(...) scene, got {mixture!r}")
-    theta = mixture.params["theta"]
-    g_a = mixture.gamma_a[0][0]
-    g_c = mixture.gamma_c[0]
-    A, B = mixture.a * g_a, mixture.a * g_c
-    x = np.asarray(x, float)
-    sq = math.sqrt(1.0 + A * A)
-    r1, r2 = (1.0 + sq) / A, (1.0 - sq) / A
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = -np.log1p(-x * x)
-        J = -t - (A + B) / sq * (r1 * np.log(np.abs(1.0 - x / r1)) - r2 * np.log(np.abs(1.0 - x / r2)))
-        q = 2.0 * x / (1.0 - x * x)
-        K0 = (B - q) / (A + q)
-    c = (g_a / g_c) * Phi * (1.0 - Phi)
-    up = c * J
-    php = up - c * K0
-    bad = x <= r2
-    up = np.where(bad, np.nan, up)
-    php = np.where(bad, np.nan, php)
-    return Phi + theta * up, Phi + theta * php
 
 
 # ------------------------------------------------------------------------ helpers
@@ -293,9 +208,9 @@ def fig08() -> Figure:
 
 # ------------------------------------------------------------------- figures 9, 10
 def _perc(layer: str, number: int) -> Figure:
-    sol = _solve(Mixture.percolation(P_PERC))
-    # the printed perc3 is the model's closure with p -> -p (see perc3_printed)
-    printed = _solve(Mixture.percolation(-P_PERC))
+    mix = Mixture.percolation(P_PERC)
+    sol = _solve(mix)
+    printed = perc3_profile(mix, PHI, _X)   # the model's closure with p -> -p (MODEL.md erratum 3)
     qa, qb = ("u_alpha", "u_beta") if layer == "u" else ("phi_alpha", "phi_beta")
     sa, sb = plot.QUANTITY_LABELS[qa], plot.QUANTITY_LABELS[qb]
     fig, ax = _figure()
@@ -397,17 +312,13 @@ def fig_drum(cases: Sequence[Tuple[Mixture, float]] = DRUM_CASES, tilt: float = 
 def fig_map(n_s: int = 36, n_phi: int = 36) -> Figure:
     """Segregation index of the surface scene over (s, Phi), half-filled drum.
 
-    Computed point by point with :func:`drumseg.solve` (closed form, pred8), drawn
-    with :func:`drumseg.plot.heatmap` (log s axis).
+    One :func:`drumseg.sweep` call (closed form, pred8; the same numbers as
+    :func:`drumseg.solve` point by point), drawn with :func:`drumseg.plot.heatmap` (log s axis).
     """
     s = np.geomspace(1.01, 100.0, n_s)
     Phi = np.linspace(0.02, 0.98, n_phi)
-    x0 = np.array([0.0])
-    Z = np.empty((n_phi, n_s))
-    for j, sj in enumerate(s):
-        mix = Mixture.surface(sj)
-        for i, P in enumerate(Phi):
-            Z[i, j] = solve(mix, P, drum=Drum(FILL), x=x0).index
+    ds = sweep("surface", s=s, Phi=Phi, fill=FILL, outputs=("index",), progress=False)
+    Z = ds["index"].transpose("Phi", "s").values
     fig = plot.new_figure((7.6, 6.0))
     ax = fig.add_axes([0.1, 0.24, 0.72, 0.68])
     plot.heatmap(Z, x=s, y=Phi, ax=ax, levels=[0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9],

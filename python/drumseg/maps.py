@@ -17,7 +17,7 @@ from typing import List
 import numpy as np
 
 from . import plot
-from .sweep import save, sweep
+from . import save, sweep  # the public functions (drumseg.save, drumseg.sweep)
 
 __all__ = ["make_maps"]
 

@@ -23,8 +23,12 @@ from matplotlib.figure import Figure
 from matplotlib import colormaps
 from matplotlib.patches import Polygon
 
+from . import cross_section
+from .cross_section import Section
+
 __all__ = ["profile", "drum", "heatmap", "new_figure", "legend_lines_first", "QUANTITY_LABELS",
-           "VALIDITY_LABEL", "NOROOT_LABEL", "BAND_LABEL_DRUM"]
+           "VALIDITY_LABEL", "NOROOT_LABEL", "BAND_LABEL_DRUM", "draw_bed", "draw_dead_core", "draw_validity_band",
+           "draw_flowing_layer", "draw_wall_and_surface", "annotate_drum"]
 
 #: Axis/legend labels of the profile quantities (the paper's symbols).
 QUANTITY_LABELS = {
@@ -231,50 +235,119 @@ def legend_lines_first(ax: Axes, **kwargs):
 
 
 # ---------------------------------------------------------------- drum cross-section
-def _rot(X, Y, angle):
-    """Rotate points by -angle (clockwise), so x = -1 (upper end) rises for angle > 0."""
-    c, s = math.cos(angle), math.sin(angle)
-    return c * X + s * Y, -s * X + c * Y
+def _colour_map(cmap):
+    """The bed's colour map, grey where a composition is undefined (NaN)."""
+    return (colormaps[cmap] if isinstance(cmap, str) else cmap).with_extremes(bad="0.8")
 
 
-def _half_arc(rho, cot_beta):
-    """Half-angle (about straight down) of the arc of the circle rho inside the bed.
+def draw_bed(ax: Axes, sec: Section, tilt: float, cmap="viridis"):
+    """The circulating bed, each streamline ring coloured by its composition phi_alpha(+x).
 
-    The bed is y < -cot(beta) inside the wall, so the arc of radius rho in it spans
-    arccos(cot(beta)/rho) either side of the downward direction (MODEL.md section 4);
-    a circle entirely below the chord (the dead core, f > 1/2) gives pi.
+    Returns
+    -------
+    matplotlib.collections.QuadMesh
+        gid "bed"; cell value = phi_alpha on that ring.
     """
-    rho = np.asarray(rho, dtype=float)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        r = np.where(rho > 0, cot_beta / np.where(rho > 0, rho, 1.0), -1.0)
-    return np.arccos(np.clip(r, -1.0, 1.0))
+    n_ang = 2 * sec.resolution
+    X, Y = cross_section.ring_mesh(sec.rho_edges, sec.cot_beta, n_ang, tilt)
+    C = np.ma.masked_invalid(np.repeat(sec.phi_ring[:, None], n_ang, axis=1))
+    return ax.pcolormesh(X, Y, C, cmap=_colour_map(cmap), norm=Normalize(0.0, 1.0), shading="flat", gid="bed",
+                         zorder=1, rasterized=False)
 
 
-def _ring_mesh(rho_edges, cot_beta, n_ang, tilt):
-    """Vertices (X, Y) of a quad mesh conforming to the bed: rows at radii rho_edges."""
-    s = np.linspace(-1.0, 1.0, n_ang + 1)
-    h = _half_arc(rho_edges, cot_beta)[:, None]
-    ang = -0.5 * np.pi + s[None, :] * h
-    X = rho_edges[:, None] * np.cos(ang)
-    Y = rho_edges[:, None] * np.sin(ang)
-    return _rot(X, Y, tilt)
+def draw_dead_core(ax: Axes, sec: Section, tilt: float, cmap="viridis") -> None:
+    """For fill > 1/2: the dead core rho < |cot beta|, coloured Phi (assumed: it never reaches
+    the surface, MODEL.md section 4), outlined dashed; gid "dead_core". Nothing otherwise."""
+    if not sec.has_dead_core:
+        return
+    c = sec.cot_beta
+    n_ang = 2 * sec.resolution
+    nd = max(8, sec.resolution // 4)
+    rd = np.linspace(0.0, -c, nd + 1)
+    Xd, Yd = cross_section.ring_mesh(rd, c, n_ang, tilt)
+    ax.pcolormesh(Xd, Yd, np.full((nd, n_ang), sec.Phi), cmap=_colour_map(cmap), norm=Normalize(0.0, 1.0),
+                  shading="flat", gid="dead_core", zorder=1)
+    th = np.linspace(0, 2 * np.pi, 400)
+    ax.plot(-c * np.cos(th), -c * np.sin(th), color="k", ls="--", lw=0.9, zorder=3,
+            label=fr"dead core $\rho<|\cot\beta|$ (kept at $\Phi$ = {sec.Phi:g})")
 
 
-def _annulus_polygon(r_in, r_out, cot_beta, tilt, n=200):
-    """Outline of the bed between two streamline radii (for hatching)."""
-    s = np.linspace(-1.0, 1.0, n)
-    pts = []
-    for r, ss in ((r_out, s), (r_in, s[::-1])):
-        ang = -0.5 * np.pi + ss * float(_half_arc(r, cot_beta))
-        X, Y = _rot(r * np.cos(ang), r * np.sin(ang), tilt)
-        pts.append(np.column_stack([X, Y]))
-    return np.vstack(pts)
+def draw_validity_band(ax: Axes, sec: Section, tilt: float) -> None:
+    """Hatch the streamlines whose deposition point is outside the validity band 0 < F < 1."""
+    for k, (i, j) in enumerate(cross_section.invalid_runs(sec.valid_ring)):
+        outline = cross_section.annulus_outline(sec.rho_edges[i], sec.rho_edges[j + 1], sec.cot_beta, tilt)
+        ax.add_patch(Polygon(outline, closed=True, facecolor="none", edgecolor=(0, 0, 0, 0.35), hatch="///", lw=0,
+                             zorder=2, label=BAND_LABEL_DRUM if k == 0 else "_nolegend_"))
+
+
+def draw_flowing_layer(ax: Axes, sec: Section, tilt: float, active_thickness: float = 0.07, cmap="viridis"):
+    """The flowing (active) layer on the chord, coloured by u_alpha(x); gid "active_layer".
+
+    Its drawn thickness is :func:`drumseg.cross_section.flowing_layer_thickness`. Where the
+    closure has no root (asymmetric scenes, part of the erosion half: MODEL.md section 2) the
+    cells are grey and a legend entry says so.
+    """
+    xa_e = sec.xa_edges
+    delta = cross_section.flowing_layer_thickness(sec, active_thickness)
+    XA = np.vstack([xa_e, xa_e])
+    YA = np.vstack([np.full_like(xa_e, -sec.cot_beta), -sec.cot_beta + delta])
+    XA, YA = cross_section.rotate(XA, YA, tilt)
+    mesh = ax.pcolormesh(XA, YA, np.ma.masked_invalid(sec.u_active[None, :]), cmap=_colour_map(cmap),
+                         norm=Normalize(0.0, 1.0), shading="flat", gid="active_layer", zorder=2)
+    if np.isnan(sec.u_active).any():
+        ax.fill([], [], facecolor="0.8", label=r"active layer: no closure root ($u_\alpha$ undefined)")
+    return mesh
+
+
+def draw_wall_and_surface(ax: Axes, sec: Section, tilt: float) -> None:
+    """The drum wall (radius 1/sin beta) and the free surface (the chord, the interface at leading order)."""
+    Rw, c = sec.wall_radius, sec.cot_beta
+    th = np.linspace(0, 2 * np.pi, 720)
+    ax.plot(*cross_section.rotate(Rw * np.cos(th), Rw * np.sin(th), tilt), color="k", lw=1.6, zorder=4,
+            label=r"drum wall, radius $1/\sin\beta$")
+    ax.plot(*cross_section.rotate(np.array([-1.0, 1.0]), np.array([-c, -c]), tilt), color="k", lw=1.0, zorder=4,
+            label=r"free surface (chord $y=-\cot\beta$) + active layer")
+
+
+def annotate_drum(ax: Axes, sec: Section, tilt: float, active_thickness: float = 0.07) -> None:
+    """Label the surface's ends and halves and the (clockwise) sense of rotation."""
+    Rw, c = sec.wall_radius, sec.cot_beta
+    # end labels outside the wall: below the chord for fill <= 1/2 (the wall bulges
+    # outwards above it), above it for fill > 1/2
+    va = "top" if c >= 0 else "bottom"
+    dy = -0.03 if c >= 0 else 0.03
+    for xe_, txt, ha in ((-1.0, "x = -1\n(upper end)", "right"), (1.0, "x = +1\n(lower end)", "left")):
+        px, py = cross_section.rotate(np.array([xe_ * 1.03]), np.array([-c + dy]), tilt)
+        ax.text(px[0], py[0], txt, ha=ha, va=va, fontsize=8, zorder=5)
+    for xh, txt in ((-0.5, "erosion"), (0.5, "deposition")):
+        px, py = cross_section.rotate(np.array([xh]), np.array([-c + active_thickness + 0.03 * Rw]), tilt)
+        ax.text(px[0], py[0], txt, ha="center", va="bottom", fontsize=8, rotation=-math.degrees(tilt), zorder=5)
+    # the bed turns clockwise: deposited at x > 0, carried under the axis, eroded at
+    # x < 0; arrow over the top of the wall (clear of the chord ends for fill < ~0.85),
+    # pointing right
+    r = 1.08 * Rw
+    th_a = np.deg2rad(np.linspace(118.0, 62.0, 60))
+    ax.plot(r * np.cos(th_a), r * np.sin(th_a), color="k", lw=1.0, zorder=5)
+    ax.annotate("", xy=(r * np.cos(th_a[-1]), r * np.sin(th_a[-1])),
+                xytext=(r * np.cos(th_a[-3]), r * np.sin(th_a[-3])),
+                arrowprops=dict(arrowstyle="-|>", color="k", lw=1.0, mutation_scale=12), zorder=5)
+    ax.text(0.0, 1.1 * Rw, r"$\omega$ (clockwise)", ha="center", va="bottom", fontsize=9, zorder=5)
+
+
+def _drum_frame(ax: Axes, sec: Section) -> None:
+    """Equal-aspect limits with room for the end labels, axis labels."""
+    Rw = sec.wall_radius
+    ax.set_xlim(-1.32 * Rw, 1.32 * Rw)
+    ax.set_ylim(-1.12 * Rw, 1.25 * Rw)
+    ax.set_aspect("equal")
+    ax.set_xlabel(r"$X / L$")
+    ax.set_ylabel(r"$Y / L$")
 
 
 def drum(sol, ax: Optional[Axes] = None, resolution: int = 160, tilt: Optional[float] = None,
          cmap="viridis", active_thickness: float = 0.07, colorbar: bool = True,
          annotate: bool = True, show_band: bool = True, legend: bool = True,
-         title: Optional[str] = None) -> Axes:
+         title: Optional[str] = None, section: Optional[Section] = None) -> Axes:
     """Cross-section of the drum with the bed coloured by its composition.
 
     Drawn in the drum's frame with the axis at the origin (units of L, the free
@@ -289,9 +362,10 @@ def drum(sol, ax: Optional[Axes] = None, resolution: int = 160, tilt: Optional[f
     proportional to R(x) when the solution has a flow, else to 1 - x^2 (schematic).
     Streamlines deposited outside the validity band (0 < F < 1) are hatched.
 
-    The compositions are evaluated by re-solving the same point at the rings'
-    mid-points (``drumseg.solve(sol.mixture, sol.Phi, sol.drum, sol.flow, x=...)``),
-    not interpolated, so the picture is exact to ``sol.rtol``.
+    The pieces (:func:`draw_bed`, :func:`draw_dead_core`, :func:`draw_validity_band`,
+    :func:`draw_flowing_layer`, :func:`draw_wall_and_surface`, :func:`annotate_drum`) draw
+    a :class:`drumseg.cross_section.Section`, computed by re-solving the same point at the
+    rings' mid-points (exact to ``sol.rtol``, not interpolated).
 
     Parameters
     ----------
@@ -320,6 +394,9 @@ def drum(sol, ax: Optional[Axes] = None, resolution: int = 160, tilt: Optional[f
         Draw the legend under the axes.
     title : str, optional
         Axes title; default the mixture, Phi and fill.
+    section : Section, optional
+        ``drumseg.cross_section.section(sol, resolution)`` if already computed (then
+        ``resolution`` is ignored).
 
     Returns
     -------
@@ -327,126 +404,20 @@ def drum(sol, ax: Optional[Axes] = None, resolution: int = 160, tilt: Optional[f
         The bed mesh has gid "bed" (cell value = phi_alpha on that ring), the dead core
         "dead_core", the active layer "active_layer".
     """
-    from .solution import solve  # local: plot must stay importable without the core in docs builds
-
-    resolution = int(resolution)
-    if resolution < 4:
-        raise ValueError(f"resolution must be >= 4 rings, got {resolution}")
+    sec = cross_section.section(sol, resolution) if section is None else section
     ax = _axes(ax, figsize=(6.5, 6.0))
-    geo = sol.drum.geometry()
-    beta = float(geo["beta"])
-    c = float(geo["cot_beta"])
-    Rw = 1.0 / math.sin(beta)
     if tilt is None:
         tilt = 0.0 if sol.flow is None else 0.5 * (sol.flow.theta_r[0] + sol.flow.theta_r[1])
     tilt = float(tilt)
-    norm = Normalize(0.0, 1.0)
-
-    # streamline rings: edges uniform in the deposition point x_s, clustered towards the
-    # wall (x_s -> 1) where phi changes fastest (pred8: u ~ (1-x^2)^{(s-1)/s}...)
-    xe = np.sin(0.5 * np.pi * np.linspace(0.0, 1.0, resolution + 1))
-    xm = 0.5 * (xe[1:] + xe[:-1])
-    rho_e = np.sqrt(xe**2 + c * c)
-    n_act = 2 * resolution
-    xa_e = np.linspace(-1.0, 1.0, n_act + 1)
-    xa_m = 0.5 * (xa_e[1:] + xa_e[:-1])
-    ev = solve(sol.mixture, sol.Phi, drum=sol.drum, flow=sol.flow, x=np.concatenate([xm, xa_m]),
-               rtol=sol.rtol)
-    phi_ring = np.asarray(ev.phi_alpha[:resolution], float)
-    valid_ring = np.asarray(ev.valid[:resolution], bool)
-    u_act = np.asarray(ev.u_alpha[resolution:], float)
-
-    cm = (colormaps[cmap] if isinstance(cmap, str) else cmap).with_extremes(bad="0.8")
-
-    # circulating bed
-    X, Y = _ring_mesh(rho_e, c, 2 * resolution, tilt)
-    C = np.ma.masked_invalid(np.repeat(phi_ring[:, None], 2 * resolution, axis=1))
-    mesh = ax.pcolormesh(X, Y, C, cmap=cm, norm=norm, shading="flat", gid="bed", zorder=1,
-                         rasterized=False)
-
-    # dead core (fill > 1/2): full circles below the chord, composition Phi (assumed)
-    if c < 0:
-        nd = max(8, resolution // 4)
-        rd = np.linspace(0.0, -c, nd + 1)
-        Xd, Yd = _ring_mesh(rd, c, 2 * resolution, tilt)
-        ax.pcolormesh(Xd, Yd, np.full((nd, 2 * resolution), sol.Phi), cmap=cm, norm=norm,
-                      shading="flat", gid="dead_core", zorder=1)
-        th = np.linspace(0, 2 * np.pi, 400)
-        ax.plot(-c * np.cos(th), -c * np.sin(th), color="k", ls="--", lw=0.9, zorder=3,
-                label=fr"dead core $\rho<|\cot\beta|$ (kept at $\Phi$ = {sol.Phi:g})")
-
-    # hatch the streamlines whose deposition point is outside the validity band
+    mesh = draw_bed(ax, sec, tilt, cmap)
+    draw_dead_core(ax, sec, tilt, cmap)
     if show_band:
-        invalid = ~valid_ring
-        first = True
-        i = 0
-        while i < resolution:
-            if not invalid[i]:
-                i += 1
-                continue
-            j = i
-            while j + 1 < resolution and invalid[j + 1]:
-                j += 1
-            poly = Polygon(_annulus_polygon(rho_e[i], rho_e[j + 1], c, tilt), closed=True,
-                           facecolor="none", edgecolor=(0, 0, 0, 0.35), hatch="///", lw=0, zorder=2,
-                           label=BAND_LABEL_DRUM if first else "_nolegend_")
-            ax.add_patch(poly)
-            first = False
-            i = j + 1
-
-    # active layer on the free surface, coloured by u_alpha(x)
-    if ev.R is not None and np.all(np.isfinite(ev.R[resolution:])):
-        Rl = np.interp(xa_e, xa_m, np.asarray(ev.R[resolution:], float))
-        Rl[[0, -1]] = 0.0
-        delta = active_thickness * Rl / max(float(np.max(Rl)), 1e-300)
-    else:
-        delta = active_thickness * (1.0 - xa_e**2)
-    # keep it inside the wall (matters only for fill near 1, chord far above the axis)
-    delta = np.minimum(delta, np.sqrt(np.maximum(Rw**2 - xa_e**2, 0.0)) + c)
-    XA = np.vstack([xa_e, xa_e])
-    YA = np.vstack([np.full_like(xa_e, -c), -c + delta])
-    XA, YA = _rot(XA, YA, tilt)
-    ax.pcolormesh(XA, YA, np.ma.masked_invalid(u_act[None, :]), cmap=cm, norm=norm, shading="flat",
-                  gid="active_layer", zorder=2)
-    if np.isnan(u_act).any():
-        # asymmetric scenes: no closure root on part of the erosion half (MODEL.md section 2)
-        ax.fill([], [], facecolor="0.8", label=r"active layer: no closure root ($u_\alpha$ undefined)")
-
-    # wall and free surface (the chord, the interface at leading order)
-    th = np.linspace(0, 2 * np.pi, 720)
-    ax.plot(*_rot(Rw * np.cos(th), Rw * np.sin(th), tilt), color="k", lw=1.6, zorder=4,
-            label=r"drum wall, radius $1/\sin\beta$")
-    ax.plot(*_rot(np.array([-1.0, 1.0]), np.array([-c, -c]), tilt), color="k", lw=1.0, zorder=4,
-            label=r"free surface (chord $y=-\cot\beta$) + active layer")
-
+        draw_validity_band(ax, sec, tilt)
+    draw_flowing_layer(ax, sec, tilt, active_thickness, cmap)
+    draw_wall_and_surface(ax, sec, tilt)
     if annotate:
-        # end labels outside the wall: below the chord for fill <= 1/2 (the wall bulges
-        # outwards above it), above it for fill > 1/2
-        va = "top" if c >= 0 else "bottom"
-        dy = -0.03 if c >= 0 else 0.03
-        for xe_, txt, ha in ((-1.0, "x = -1\n(upper end)", "right"), (1.0, "x = +1\n(lower end)", "left")):
-            px, py = _rot(np.array([xe_ * 1.03]), np.array([-c + dy]), tilt)
-            ax.text(px[0], py[0], txt, ha=ha, va=va, fontsize=8, zorder=5)
-        for xh, txt in ((-0.5, "erosion"), (0.5, "deposition")):
-            px, py = _rot(np.array([xh]), np.array([-c + active_thickness + 0.03 * Rw]), tilt)
-            ax.text(px[0], py[0], txt, ha="center", va="bottom", fontsize=8, rotation=-math.degrees(tilt),
-                    zorder=5)
-        # the bed turns clockwise: deposited at x > 0, carried under the axis, eroded at
-        # x < 0; arrow over the top of the wall (clear of the chord ends for fill < ~0.85),
-        # pointing right
-        r = 1.08 * Rw
-        th_a = np.deg2rad(np.linspace(118.0, 62.0, 60))
-        ax.plot(r * np.cos(th_a), r * np.sin(th_a), color="k", lw=1.0, zorder=5)
-        ax.annotate("", xy=(r * np.cos(th_a[-1]), r * np.sin(th_a[-1])),
-                    xytext=(r * np.cos(th_a[-3]), r * np.sin(th_a[-3])),
-                    arrowprops=dict(arrowstyle="-|>", color="k", lw=1.0, mutation_scale=12), zorder=5)
-        ax.text(0.0, 1.1 * Rw, r"$\omega$ (clockwise)", ha="center", va="bottom", fontsize=9, zorder=5)
-
-    ax.set_xlim(-1.32 * Rw, 1.32 * Rw)   # room for the end labels
-    ax.set_ylim(-1.12 * Rw, 1.25 * Rw)
-    ax.set_aspect("equal")
-    ax.set_xlabel(r"$X / L$")
-    ax.set_ylabel(r"$Y / L$")
+        annotate_drum(ax, sec, tilt, active_thickness)
+    _drum_frame(ax, sec)
     if title is None:
         title = f"{sol.mixture!r}, $\\Phi$ = {sol.Phi:g}, fill = {sol.drum.fill:g}"
     ax.set_title(title, fontsize=10)
@@ -456,7 +427,6 @@ def drum(sol, ax: Optional[Axes] = None, resolution: int = 160, tilt: Optional[f
         cb = ax.figure.colorbar(mesh, ax=ax, shrink=0.8, pad=0.02)
         cb.set_label(r"$\phi_\alpha$ (bed, by streamline);  $u_\alpha$ (active layer)")
     return ax
-
 
 # ---------------------------------------------------------------------- parameter maps
 def _edges(c: np.ndarray, log: bool) -> np.ndarray:

@@ -17,7 +17,7 @@ import pytest
 from scipy.integrate import quad, solve_ivp
 
 import drumseg
-from drumseg import figures, plot
+from drumseg import cross_section, figures, plot, printed
 from conftest import np_pred8_u
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -137,7 +137,7 @@ def test_size_figures(builder, kind, layer):
     np.testing.assert_allclose(_xy(lines[f"printed:{qb}"])[1], 1 - ref, rtol=1e-12, atol=1e-14)
     assert lines[f"printed:{qa}"].get_linestyle() == "--"
 
-    # first order in theta (closed form in figures.py) = quadrature of MODEL.md section 5
+    # first order in theta (closed form in printed.py) = quadrature of MODEL.md section 5
     xf, yf = _xy(lines[f"first:{qa}"])
     for xi in (-0.35, -0.1, 0.05, 0.3, 0.7, 0.95):
         j = int(np.argmin(np.abs(xf - xi)))
@@ -161,7 +161,7 @@ def test_first_order_is_the_small_theta_limit_of_the_solver():
         for th in (2e-3, 1e-3):
             mix = drumseg.Mixture.size(th, **figures.SMOOTH)
             sol = drumseg.solve(mix, Phi, x=x, rtol=1e-12)
-            u1, p1 = figures.size_first_order(x, mix, Phi)
+            u1, p1 = printed.size_first_order(x, mix, Phi)
             errs[Phi].append(max(np.max(np.abs(sol.u_alpha - u1)), np.max(np.abs(sol.phi_alpha - p1))))
     assert errs[0.3][0] / errs[0.3][1] == pytest.approx(4.0, rel=0.1)
     assert errs[0.5][0] / errs[0.5][1] == pytest.approx(8.0, rel=0.1)
@@ -204,7 +204,64 @@ def test_percolation_figures(builder, layer):
 
 def test_perc3_printed_formula():
     u = np.linspace(0.01, 0.99, 7)
-    np.testing.assert_allclose(figures.perc3_printed(u, 2.0), u / (u + (1 - u) * np.exp(2 * u)))
+    np.testing.assert_allclose(printed.perc3_printed(u, 2.0), u / (u + (1 - u) * np.exp(2 * u)))
+
+
+# ------------------------------------------------------- printed curves of one point
+def test_curves_size_smooth_and_rough():
+    x = np.array([-0.3, 0.0, 0.4, 0.8])
+    smooth = drumseg.Mixture.size(0.1, gamma_a=1.0, gamma_c=0.1)
+    cs, note = printed.curves(smooth, 0.5, 0.5, x)
+    assert note == "" and [c.name for c in cs] == ["first order", "pert6"]
+    np.testing.assert_allclose(cs[1].u_alpha, _pert6(x, 0.1, 0.1, 0.5)[0], rtol=1e-13)
+    np.testing.assert_allclose(cs[1].phi_alpha, _pert6(x, 0.1, 0.1, 0.5)[1], rtol=1e-13)
+    assert cs[1].printed and not cs[0].printed
+    for xi, u, ph in zip(x, cs[0].u_alpha, cs[0].phi_alpha):
+        u1, p1 = _first_order_quad(xi, 1.0, 0.1, 1.0, 0.1, 0.5)
+        assert (u, ph) == (pytest.approx(u1, rel=1e-9), pytest.approx(p1, rel=1e-9))
+    rough = drumseg.Mixture.size(0.1, gamma_a=1.0, gamma_c=10.0)
+    cs, _ = printed.curves(rough, 0.3, 0.5, x)
+    assert [c.name for c in cs] == ["first order", "pert11"]
+    np.testing.assert_allclose(cs[1].u_alpha, _pert11(x, 0.1, 0.3)[0], rtol=1e-13)
+
+
+def test_curves_percolation_is_the_printed_perc3_profile():
+    x = np.array([-0.9, -0.5, 0.1, 0.6, 0.95])
+    cs, note = printed.curves(drumseg.Mixture.percolation(2.0), 0.5, 0.5, x)
+    assert note == "" and [c.name for c in cs] == ["perc3"] and cs[0].printed
+    u = _printed_perc_u(x, 2.0, 0.5)
+    np.testing.assert_allclose(cs[0].u_alpha, u, rtol=1e-6, atol=1e-8)
+    np.testing.assert_allclose(cs[0].phi_alpha, u / (u + (1 - u) * np.exp(2.0 * u)), rtol=1e-6, atol=1e-8)
+
+
+@pytest.mark.parametrize("mix, fill, says", [
+    (drumseg.Mixture.size(0.1), 0.3, "half-filled"),
+    (drumseg.Mixture.percolation(2.0), 0.7, "half-filled"),
+    (drumseg.Mixture.surface(10.0), 0.5, "pred8"),
+    (drumseg.Mixture.identical(), 0.5, "no closed form"),
+])
+def test_curves_none_with_a_reason(mix, fill, says):
+    cs, note = printed.curves(mix, 0.5, fill, np.array([0.0, 0.5]))
+    assert cs == [] and says in note
+
+
+def test_size_first_order_needs_the_size_scene():
+    with pytest.raises(ValueError, match="Mixture.size"):
+        printed.size_first_order(np.array([0.1]), drumseg.Mixture.surface(2.0), 0.5)
+
+
+# ------------------------------------------------------------------- map figure
+def test_fig_map_draws_the_index_of_solve():
+    """One sweep call; its cells equal solve() point by point (bitwise, same C++ point solver)."""
+    fig = figures.fig_map(n_s=5, n_phi=4)
+    V = np.ma.getdata(_mesh(fig.axes[0], "map").get_array()).reshape(4, 5)
+    s = np.geomspace(1.01, 100.0, 5)
+    Phi = np.linspace(0.02, 0.98, 4)
+    for i, P in enumerate(Phi):
+        for j, sj in enumerate(s):
+            assert V[i, j] == drumseg.solve(drumseg.Mixture.surface(sj), P, x=np.array([0.0])).index
+    # and the index itself is the surface scene's (pred8 in closed form): more segregated with s
+    assert np.all(np.diff(V[1]) > 0)
 
 
 # ----------------------------------------------------------------- drum picture
@@ -271,6 +328,50 @@ def test_drum_pixel_colour():
         rgb = img[int(round(img.shape[0] - py)), int(round(px)), :3] / 255.0
         phi = drumseg.solve(sol.mixture, 0.5, x=np.array([xs])).phi_alpha[0]
         np.testing.assert_allclose(rgb, colormaps["viridis"](phi)[:3], atol=0.02)
+
+
+@pytest.mark.parametrize("valid", [
+    [True, True, True], [False, True, False, False], [False] * 5, [True, False, True, False, True, False],
+])
+def test_invalid_runs_cover_exactly_the_invalid_rings(valid):
+    runs = cross_section.invalid_runs(valid)
+    covered = np.zeros(len(valid), bool)
+    for i, j in runs:
+        assert not covered[i:j + 1].any()
+        covered[i:j + 1] = True
+    np.testing.assert_array_equal(covered, ~np.asarray(valid))
+    assert all(j + 1 < k for (_, j), (k, _) in zip(runs, runs[1:]))   # maximal runs
+
+
+def test_drum_pieces_draw_a_precomputed_section():
+    """The explorer's use: compute the section once, draw the pieces on its own axes."""
+    sol = drumseg.solve(drumseg.Mixture.percolation(2.0), 0.4, drum=drumseg.Drum(0.7))
+    sec = cross_section.section(sol, 12)
+    assert sec.has_dead_core and sec.resolution == 12
+    ax = plot.new_figure().add_subplot(1, 1, 1)
+    mesh = plot.draw_bed(ax, sec, tilt=0.3)
+    plot.draw_dead_core(ax, sec, tilt=0.3)
+    plot.draw_flowing_layer(ax, sec, tilt=0.3)
+    np.testing.assert_array_equal(np.ma.getdata(mesh.get_array()).reshape(12, -1)[:, 0], sec.phi_ring)
+    assert np.all(np.ma.getdata(_mesh(ax, "dead_core").get_array()) == 0.4)
+    # the same section through drum(): the same colours
+    ax2 = plot.drum(sol, section=sec, tilt=0.3)
+    np.testing.assert_array_equal(np.ma.getdata(_mesh(ax2, "bed").get_array()), np.ma.getdata(mesh.get_array()))
+
+
+def test_no_pyplot_and_no_backend_change():
+    """Plots and figures never touch matplotlib's global state (pyplot, the backend)."""
+    import subprocess
+    import sys
+
+    # the raw rcParams entry: matplotlib.get_backend() itself imports pyplot to resolve "auto"
+    code = ("import matplotlib, sys; b = dict.__getitem__(matplotlib.rcParams, 'backend'); "
+            "import drumseg.plot, drumseg.figures, drumseg.maps, drumseg.printed, drumseg.cross_section; "
+            "drumseg.plot.drum(drumseg.solve(drumseg.Mixture.surface(2.0), 0.5), resolution=4); "
+            "assert 'matplotlib.pyplot' not in sys.modules, 'pyplot imported'; "
+            "assert dict.__getitem__(matplotlib.rcParams, 'backend') == b, 'backend changed'")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
 
 
 def test_drum_bad_resolution():
