@@ -1,0 +1,196 @@
+"""The model's prediction of measured data: bed-area averages of phi_alpha over radial bins,
+and the scalar metrics, for many parameter sets in one call.
+
+A radial bin [x_lo, x_hi] on the deposition half holds the bed of the streamlines that leave
+the surface there; its composition is phi_alpha(+x) (MODEL.md section 1), and a streamline
+holds bed area in proportion to the weight of the loading condition (MODEL.md section 4)
+
+    w(x) = x * arccos( cot(beta) / sqrt(x^2 + cot^2 beta) )      (half fill: w = pi/2 x)
+
+so the model's value of a bin is the w-weighted mean of phi_alpha over the bin, computed with
+:data:`NODES` Gauss-Legendre nodes per bin (docs/fit.md shows why that is enough).
+
+:func:`predict_many` is the one place that calls the C++ core: every model evaluation of a
+fit (the point, the finite-difference Jacobian of all parameters, the start grid) is one call.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import List, Mapping, Sequence, Tuple
+
+import numpy as np
+
+from .. import _core
+from ..registry import Scene
+from .data import FitData
+
+__all__ = ["NODES", "bed_weight", "bin_nodes", "Prediction", "predict_many", "Layout", "layout"]
+
+#: Gauss-Legendre nodes per radial bin (docs/fit.md: the bin mean against the centre value).
+NODES = 4
+#: Accuracy asked of the core (its default): the fit's finite differences step 1e-3, so the
+#: model's error enters the Jacobian at ~1e-5 relative.
+RTOL = 1e-8
+
+
+@lru_cache(maxsize=256)
+def _cot_beta(fill: float) -> float:
+    return float(_core.fill_geometry(float(fill))["cot_beta"])
+
+
+def bed_weight(x: np.ndarray, fill: float) -> np.ndarray:
+    """Bed area per unit x of the streamline leaving the surface at x (MODEL.md section 4)."""
+    c = _cot_beta(fill)
+    x = np.asarray(x, dtype=np.float64)
+    return x * np.arccos(np.clip(c / np.sqrt(x * x + c * c), -1.0, 1.0))
+
+
+def bin_nodes(x_lo: np.ndarray, x_hi: np.ndarray, n: int = NODES) -> Tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes (nbins, n) and weights (nbins, n) on each bin (weights sum to 1)."""
+    t, wt = np.polynomial.legendre.leggauss(n)
+    lo, hi = np.asarray(x_lo)[:, None], np.asarray(x_hi)[:, None]
+    nodes = lo + (hi - lo) * (t[None, :] + 1.0) / 2.0
+    return nodes, np.broadcast_to(wt / 2.0, nodes.shape).copy()
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Where each observation of a FitData comes from in one solve: the x of all profile nodes,
+    and per profile block the slice of those nodes and their Gauss-Legendre weights."""
+
+    x: np.ndarray               # every node of every profile block (what the core is asked for)
+    slices: Tuple[object, ...]  # per block: (start, nbins, nodes_per_bin, gl_weights) or None (a metric)
+
+
+def layout(data: FitData, nodes: int = NODES) -> Layout:
+    xs, slices, start = [], [], 0
+    for b in data.blocks:
+        if b.what != "phi_alpha":
+            slices.append(None)
+            continue
+        if b.x_lo is None:  # point values at x
+            pts, wts, k = b.x[:, None], np.ones((b.x.size, 1)), 1
+        else:
+            pts, wts = bin_nodes(b.x_lo, b.x_hi, nodes)
+            k = nodes
+        xs.append(pts.ravel())
+        slices.append((start, b.y.size, k, wts))
+        start += pts.size
+    x = np.concatenate(xs) if xs else np.zeros(0)
+    return Layout(x, tuple(slices))
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """Model values (k, m) for k parameter sets and the m observations of a FitData.
+
+    ``ok[i]`` is False when the core failed at any condition of set i (status < 0, or a NaN
+    where the data needs a value); ``message[i]`` says why. ``valid`` (k, m): each observation
+    lies inside the closure's validity band 0 < F < 1 (MODEL.md section 2) at all its nodes.
+    """
+
+    values: np.ndarray
+    ok: np.ndarray
+    message: List[str]
+    valid: np.ndarray
+    nfev: int
+
+
+def _takes_x() -> bool:
+    """Does the core's solve_batch return profiles at given x (``x=``)?"""
+    head = (getattr(_core.solve_batch, "__doc__", "") or "").splitlines()[:1]
+    return bool(head) and re.search(r"[(,]\s*x\s*:", head[0]) is not None
+
+
+def _solve_points(cols: Mapping[str, np.ndarray], x: np.ndarray, outputs: Sequence[str], rtol: float) -> dict:
+    """The core at n points: metrics (n,), 'phi_alpha' and 'valid' (n, len(x)), 'status' (n,).
+
+    One ``solve_batch`` call when the core takes ``x=`` (or no profile is needed), else one
+    ``_core.solve`` per point: the only place to change when the batch path changes.
+    """
+    n = cols["Phi"].size
+    metrics = [o for o in outputs if o not in ("phi_alpha", "valid")]
+    need_profile = x.size > 0
+    if not need_profile or _takes_x():
+        kw = {"x": x} if need_profile else {}
+        outs = list(metrics) + (["phi_alpha", "valid"] if need_profile else [])
+        r = _core.solve_batch(dict(cols), outputs=outs, rtol=rtol, **kw)
+        out = {k: np.asarray(r[k]) for k in metrics}
+        out["status"] = np.asarray(r["status"])
+        if need_profile:
+            out["phi_alpha"] = np.asarray(r["phi_alpha"], dtype=np.float64).reshape(n, x.size)
+            out["valid"] = np.asarray(r["valid"]).astype(bool).reshape(n, x.size)
+        return out
+    out = {k: np.empty(n) for k in metrics}
+    out["phi_alpha"] = np.empty((n, x.size))
+    out["valid"] = np.empty((n, x.size), dtype=bool)
+    out["status"] = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        mix = _core.Mixture(*(float(cols[k][i]) for k in ("g_aa", "g_ab", "g_ba", "g_bb", "c_a", "c_b", "p", "a")))
+        r = _core.solve(mix, float(cols["Phi"][i]), float(cols["fill"][i]), None, x, rtol=rtol)
+        for k in metrics:
+            out[k][i] = r[k]
+        out["phi_alpha"][i] = r["phi_alpha"]
+        out["valid"][i] = r["valid"]
+        out["status"][i] = r["status"]
+    return out
+
+
+def predict_many(scene: Scene, data: FitData, param_sets: Sequence[Mapping[str, float]],
+                 lay: Layout = None, rtol: float = RTOL) -> Prediction:
+    """The model's value of every observation of ``data`` for each parameter set.
+
+    ``param_sets``: mappings of every scene parameter (completed with defaults) and, when they
+    are fitted, ``Phi`` and ``fill`` (otherwise each condition's own). All sets times all
+    conditions are solved in one core call.
+    """
+    lay = lay or layout(data)
+    k, nc = len(param_sets), len(data.conditions)
+    names = list(scene.names)
+    values = {nm: np.repeat([float(ps[nm]) for ps in param_sets], nc) for nm in names}
+    for nm in ("Phi", "fill"):
+        per_cond = np.array([c[nm] for c in data.conditions])
+        values[nm] = np.concatenate([np.full(nc, float(ps[nm])) if nm in ps else per_cond for ps in param_sets])
+    n = k * nc
+    with np.errstate(all="ignore"):
+        cols = scene.core_columns(values, n)
+    metrics = sorted({b.what for b in data.blocks if b.what != "phi_alpha"})
+    r = _solve_points(cols, lay.x, metrics, rtol)
+    status = r["status"].reshape(k, nc)
+    pred = np.empty((k, data.size))
+    valid = np.ones((k, data.size), dtype=bool)
+    for i in range(k):
+        col = 0
+        for b, sl in zip(data.blocks, lay.slices):
+            j = i * nc + b.condition
+            if sl is None:
+                pred[i, col] = r[b.what][j]
+                col += 1
+                continue
+            start, nbins, per, wgl = sl
+            xs = lay.x[start:start + nbins * per].reshape(nbins, per)
+            phi = r["phi_alpha"][j, start:start + nbins * per].reshape(nbins, per)
+            ok_nodes = r["valid"][j, start:start + nbins * per].reshape(nbins, per)
+            if per == 1:
+                pred[i, col:col + nbins] = phi[:, 0]
+            else:
+                wt = wgl * bed_weight(xs, values["fill"][j])
+                pred[i, col:col + nbins] = np.sum(wt * phi, axis=1) / np.sum(wt, axis=1)
+            valid[i, col:col + nbins] = np.all(ok_nodes, axis=1)
+            col += nbins
+    ok = np.all(status >= 0, axis=1) & np.all(np.isfinite(pred), axis=1)
+    message = []
+    for i in range(k):
+        if ok[i]:
+            message.append("")
+        elif np.any(status[i] < 0):
+            s = int(status[i][status[i] < 0][0])
+            message.append(f"the model failed (status {s}: {_core.status_message(s)})")
+        else:
+            s = int(np.max(status[i]))
+            message.append("the model has no value at some data point" +
+                           (f" (status {s}: {_core.status_message(s)})" if s > 0 else ""))
+    return Prediction(pred, ok, message, valid, n)
