@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
 
-from . import _core
+from . import _core, checks
 from .scenes import Drum, Flow, Mixture
 
 __all__ = ["solve", "Solution", "default_x"]
@@ -77,29 +76,6 @@ class Solution:
                 f"success={self.success}, {m})")
 
 
-def _check_rtol(rtol) -> float:
-    """rtol as a float in (0, 1), or a ValueError saying so (shared with sweep)."""
-    if isinstance(rtol, (bool, np.bool_)):
-        raise ValueError(f"rtol must be a number in (0, 1), got {rtol!r}")
-    try:
-        r = float(rtol)
-    except (TypeError, ValueError):
-        raise ValueError(f"rtol must be a number in (0, 1), got {rtol!r}") from None
-    if not (math.isfinite(r) and 0 < r < 1):
-        raise ValueError(f"rtol must be in (0, 1), got {r}")
-    return r
-
-
-def _check_Phi(Phi) -> float:
-    try:
-        P = float(Phi)
-    except (TypeError, ValueError):
-        raise ValueError(f"Phi must be a number in (0, 1), got {Phi!r}") from None
-    if not (math.isfinite(P) and 0 < P < 1):
-        raise ValueError(f"Phi must be in (0, 1) (mean number fraction of species alpha), got {P}")
-    return P
-
-
 def solve(mixture: Mixture, Phi: float, drum: Drum = Drum(), flow: Optional[Flow] = None,
           x=None, rtol: float = 1e-8, method: str = "auto", *, atol: Optional[float] = None,
           nmax: int = 200000, hmin: float = 1e-14) -> Solution:
@@ -144,8 +120,8 @@ def solve(mixture: Mixture, Phi: float, drum: Drum = Drum(), flow: Optional[Flow
         raise ValueError(f"flow must be a drumseg.Flow or None, got {type(flow).__name__}")
     if not isinstance(method, str):
         raise ValueError(f"method must be a string, got {method!r}")
-    Phi = _check_Phi(Phi)
-    rtol = _check_rtol(rtol)
+    Phi = checks.real(Phi, "Phi", "frac", "mean number fraction of species alpha")
+    rtol = checks.rtol(rtol)
     if x is None:
         xs = default_x()
     else:
@@ -160,17 +136,9 @@ def solve(mixture: Mixture, Phi: float, drum: Drum = Drum(), flow: Optional[Flow
         raise ValueError(f"x must be a number or a 1-D array, got shape {xs.shape}")
     if xs.size and not (np.all(np.isfinite(xs)) and np.all(np.abs(xs) < 1)):
         raise ValueError("x must lie in (-1, 1) (position along the free surface), with no NaN or inf")
-    if atol is None:
-        atol_value = -1.0
-    else:
-        atol_value = float(atol)
-        if not (math.isfinite(atol_value) and atol_value > 0):
-            raise ValueError(f"atol must be a finite number > 0, got {atol!r}")
-    if isinstance(nmax, bool) or not isinstance(nmax, (int, np.integer)) or nmax < 1:
-        raise ValueError(f"nmax must be an integer >= 1, got {nmax!r}")
-    hmin = float(hmin)
-    if not (math.isfinite(hmin) and hmin >= 0):
-        raise ValueError(f"hmin must be a finite number >= 0, got {hmin!r}")
+    atol_value = -1.0 if atol is None else checks.real(atol, "atol", "pos", "absolute ODE tolerance")
+    nmax = checks.integer(nmax, "nmax")
+    hmin = checks.real(hmin, "hmin", "nonneg", "smallest ODE step")
     r = _core.solve(mixture.to_core(), Phi, drum.fill, None if flow is None else flow.to_core(), xs,
                     rtol=rtol, method=method, atol=atol_value, nmax=int(nmax), hmin=hmin)
     return Solution(mixture=mixture, Phi=Phi, drum=drum, flow=flow, rtol=rtol, **r)

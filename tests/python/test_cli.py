@@ -12,7 +12,7 @@ from drumseg import cli
 
 
 def test_help_of_every_verb(capsys):
-    for verb in ("solve", "map", "figures", "bench"):
+    for verb in cli.VERBS:
         with pytest.raises(SystemExit) as exc:
             cli.main([verb, "--help"])
         assert exc.value.code == 0

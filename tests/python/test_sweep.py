@@ -1,4 +1,4 @@
-"""Parameter maps: drumseg.sweep.sweep / save and the ``drumseg map`` verb (mapcli).
+"""Parameter maps: drumseg.sweep / drumseg.save and the ``drumseg map`` verb.
 
 The map is checked against the public :func:`drumseg.solve` point by point (same C++
 point solver, so agreement is to rounding), for thread-count, chunk-size and backend
@@ -21,10 +21,8 @@ import xarray as xr
 import drumseg
 from drumseg import Drum, Mixture, solve
 
-# the module, even if drumseg/__init__ binds the name `sweep` to the function
-sw = importlib.import_module("drumseg.sweep")
-mapcli = importlib.import_module("drumseg.mapcli")
-sweep, save = sw.sweep, sw.save
+from drumseg import grid as grid_module, registry, save, sweep, sweeps
+from drumseg.cli import common as cli_common, main as cli_main
 
 ALL = ("u0", "index", "lacey", "phi_core", "phi_wall", "asymmetry", "loading_residual", "nfev")
 METRICS = ("u0", "index", "lacey", "phi_core", "phi_wall", "asymmetry")
@@ -53,7 +51,7 @@ def point(ds, flat):
     """Parameter values (swept and scalar) and the dataset index of flat index `flat`."""
     idx = np.unravel_index(flat, ds.status.shape)
     v = {d: float(ds[d].values[i]) for d, i in zip(ds.status.dims, idx)}
-    for k in sw.SCENES[ds.attrs["scene"]] + ("Phi", "fill"):
+    for k in [p.name for p in registry.SCENES[ds.attrs["scene"]].all_params]:
         if k not in v:
             v[k] = float(ds.attrs[k])
     return v, idx
@@ -143,8 +141,8 @@ def test_dims_coords_attrs():
     np.testing.assert_array_equal(ds.s.values, s)
     assert ds.index.dtype == np.float64 and ds.nfev.dtype == np.int64 and ds.status.dtype == np.int32
     assert set(ds.data_vars) == {"index", "nfev", "status"}
-    assert ds.Phi.attrs["long_name"] == "mean number fraction of alpha"
-    assert ds.fill.attrs["long_name"] == "filled fraction of cross-section"
+    assert ds.Phi.attrs["long_name"] == registry.SCENES["surface"].param("Phi").long_name
+    assert ds.fill.attrs["long_name"] == registry.SCENES["surface"].param("fill").long_name
     assert "capture ratio" in ds.s.attrs["long_name"]
     a = ds.attrs
     assert a["scene"] == "surface" and a["rtol"] == 1e-7 and a["method"] == "auto"
@@ -202,12 +200,12 @@ def test_save_rejects_other_extensions(tmp_path):
 
 def test_grid_and_chunk_function_pickle():
     """What dask ships to workers: the Grid (small) and the module-level solve_chunk."""
-    grid = sw._make_grid("size", {"theta": np.array([0.1, 0.2]), "fill": 0.3}, ("index",), 1e-8, "auto",
+    grid = grid_module.make_grid("size", {"theta": np.array([0.1, 0.2]), "fill": 0.3}, ("index",), 1e-8, "auto",
                          200000, 1e-14)
-    g2, f2 = pickle.loads(pickle.dumps((grid, sw.solve_chunk)))
-    assert f2 is sw.solve_chunk
+    g2, f2 = pickle.loads(pickle.dumps((grid, sweeps.solve_chunk)))
+    assert f2 is sweeps.solve_chunk
     r = f2(g2, 0, 2)
-    np.testing.assert_array_equal(r["index"], sw.solve_chunk(grid, 0, 2)["index"])
+    np.testing.assert_array_equal(r["index"], sweeps.solve_chunk(grid, 0, 2)["index"])
 
 
 def test_dask_backend_identical_to_threads():
@@ -231,20 +229,20 @@ BAD = [
     (("sand",), {"s": 2.0}, r"unknown scene 'sand'.*surface"),
     (("surface",), {"s": 2.0, "theta": 0.1}, r"unknown parameter 'theta' for scene 'surface'.*'s'"),
     (("surface",), {}, r"needs the parameter 's'"),
-    (("surface",), {"s": [1.0, np.nan]}, r"s must be finite"),
-    (("surface",), {"s": np.inf}, r"s must be finite"),
+    (("surface",), {"s": [1.0, np.nan]}, r"s must be a finite number > 0.*got nan"),
+    (("surface",), {"s": np.inf}, r"s must be a finite number > 0.*got inf"),
     (("surface",), {"s": 2.0, "Phi": 1.0}, r"Phi must be in \(0, 1\)"),
     (("surface",), {"s": 2.0, "Phi": [0.5, 0.0]}, r"Phi must be in \(0, 1\)"),
     (("surface",), {"s": 2.0, "fill": 1.2}, r"fill must be in \(0, 1\)"),
-    (("surface",), {"s": -1.0}, r"s must be > 0"),
-    (("surface",), {"s": 2.0, "gamma_c": 0.0}, r"gamma_c must be > 0"),
-    (("general",), {"c_b": [1.0, -2.0]}, r"c_b must be > 0"),
-    (("percolation",), {"p": 1.0, "a": 0.0}, r"a must be > 0"),
+    (("surface",), {"s": -1.0}, r"s must be a finite number > 0.*got -1.0"),
+    (("surface",), {"s": 2.0, "gamma_c": 0.0}, r"gamma_c must be a finite number > 0"),
+    (("general",), {"c_b": [1.0, -2.0]}, r"c_b must be a finite number > 0.*got -2.0"),
+    (("percolation",), {"p": 1.0, "a": 0.0}, r"a must be a finite number > 0"),
     (("size",), {"theta": [0.0, 1.0]}, r"theta must be in \(-1, 1\)"),
-    (("surface",), {"s": np.ones((2, 2))}, r"s must be a scalar or a 1-D array"),
+    (("surface",), {"s": np.ones((2, 2))}, r"s must be a number or a 1-D array, got shape \(2, 2\)"),
     (("surface",), {"s": []}, r"s is an empty array"),
-    (("surface",), {"s": "big"}, r"s must be a number"),
-    (("surface",), {"s": 1e200, "gamma_c": 1e200}, r"s \* gamma_c"),
+    (("surface",), {"s": "big"}, r"s must be a finite number > 0.*'big'"),
+    (("surface",), {"s": 1e200, "gamma_c": 1e200}, r"coefficient c_a .* finite and > 0 in float64, got inf at s = 1e\+200"),
     (("surface",), {"s": 2.0, "outputs": ("index", "mixing")}, r"unknown output 'mixing'"),
     (("surface",), {"s": 2.0, "outputs": ()}, r"outputs must name"),
     (("surface",), {"s": 2.0, "rtol": 0.0}, r"rtol must be in \(0, 1\)"),
@@ -252,8 +250,8 @@ BAD = [
     (("surface",), {"s": 2.0, "method": "euler"}, r"method must be one of"),
     (("size",), {"theta": 0.1, "method": "closed-form"}, r"closed-form"),
     (("surface",), {"s": 2.0, "backend": "mpi"}, r"unknown backend 'mpi'.*threads"),
-    (("surface",), {"s": 2.0, "workers": 0}, r"workers must be >= 1"),
-    (("surface",), {"s": 2.0, "chunk_size": 0}, r"chunk_size must be >= 1"),
+    (("surface",), {"s": 2.0, "workers": 0}, r"workers must be an integer >= 1"),
+    (("surface",), {"s": 2.0, "chunk_size": 0}, r"chunk_size must be an integer >= 1"),
     (("surface",), {"s": 2.0, "address": "tcp://x:1"}, r"only apply to backend='dask'"),
 ]
 
@@ -292,22 +290,18 @@ def test_memory_stays_bounded():
 
 # ------------------------------------------------------------------ the CLI
 def cli(argv):
-    parser = argparse.ArgumentParser(prog="drumseg")
-    sub = parser.add_subparsers(dest="command", required=True)
-    mapcli.add_parser(sub)
-    args = parser.parse_args(argv)
-    return mapcli.run(args)
+    return cli_main(argv)
 
 
 def test_parse_values():
-    np.testing.assert_array_equal(mapcli.parse_values("0.1:0.9:5"), np.linspace(0.1, 0.9, 5))
-    np.testing.assert_array_equal(mapcli.parse_values("1:100:7:log"), np.geomspace(1, 100, 7))
-    np.testing.assert_array_equal(mapcli.parse_values("1,2.5,4"), [1.0, 2.5, 4.0])
-    assert mapcli.parse_values("0.3") == 0.3
+    np.testing.assert_array_equal(cli_common.parse_values("0.1:0.9:5"), np.linspace(0.1, 0.9, 5))
+    np.testing.assert_array_equal(cli_common.parse_values("1:100:7:log"), np.geomspace(1, 100, 7))
+    np.testing.assert_array_equal(cli_common.parse_values("1,2.5,4"), [1.0, 2.5, 4.0])
+    assert cli_common.parse_values("0.3") == 0.3
     for bad, match in (("1:2", "LO:HI:N"), ("1:2:x", "N must be an integer"), ("0:1:5:log", "LO > 0"),
                        ("1:2:0", ">= 1"), ("abc", "expected a number"), ("1:2:3:lin", "'log'")):
         with pytest.raises(ValueError, match=match):
-            mapcli.parse_values(bad, "s")
+            cli_common.parse_values(bad, "s")
 
 
 def test_cli_map_2d_with_plot(tmp_path, capsys):
@@ -340,7 +334,7 @@ def test_cli_map_1d_zarr_negative_range(tmp_path, capsys):
 @pytest.mark.parametrize("argv,match", [
     (["map", "size", "--theta", "2", "--out", "X.nc"], "theta must be in"),
     (["map", "size", "--theta", "0.1", "--mu", "0.3", "--out", "X.nc"], "flow parameters"),
-    (["map", "surface", "--s", "3", "--out", "X.csv"], r"--out must end in \.zarr or \.nc"),
+    (["map", "surface", "--s", "3", "--out", "X.csv"], r"--out: path must end in \.zarr .* or \.nc"),
     (["map", "surface", "--s", "1:2:3", "--out", "X.nc", "--plot", "P.png"], "needs a 2-D map"),
     (["map", "surface", "--s", "1:2", "--out", "X.nc"], "LO:HI:N"),
     (["map", "surface", "--s", "2", "--outputs", "index,foo", "--out", "X.nc"], "unknown output 'foo'"),

@@ -17,7 +17,7 @@ import pytest
 
 from scipy.integrate import solve_ivp
 
-from drumseg.sweep import sweep
+from drumseg import sweep
 from test_extremes import perc_reference
 
 RTOL = 1e-8
