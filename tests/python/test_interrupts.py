@@ -1,0 +1,112 @@
+"""Ctrl-C stops a map within about a second and writes nothing; a file on disk is whole or absent.
+
+Each map runs in a child process (the way a user runs ``drumseg map``), which gets SIGINT
+once it is well into the work; the test measures how long it takes to stop. A save killed by
+SIGKILL in the middle of writing leaves the previous file intact.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import drumseg
+
+#: A size-scene map of ~10 s on 2 cores (an ODE per point).
+BIG_MAP = ["map", "size", "--theta=-0.5:0.5:1000", "--Phi", "0.01:0.99:400", "--outputs", "index"]
+
+
+def _start(args, **kw):
+    return subprocess.Popen([sys.executable, "-m", "drumseg", *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, **kw)
+
+
+def _interrupt_after(proc, seconds: float) -> float:
+    """SIGINT after `seconds`; the time the process then took to end."""
+    time.sleep(seconds)
+    assert proc.poll() is None, proc.communicate()
+    t0 = time.perf_counter()
+    proc.send_signal(signal.SIGINT)
+    proc.wait(timeout=30)
+    return time.perf_counter() - t0
+
+
+@pytest.mark.parametrize("workers", ["1", "2"])
+@pytest.mark.parametrize("chunk", ["65536", "4096"])  # sequential chunks / chunks side by side
+def test_ctrl_c_stops_a_map_and_writes_nothing(tmp_path, workers, chunk):
+    out = tmp_path / "m.nc"
+    proc = _start([*BIG_MAP, "--workers", workers, "--chunk-size", chunk, "--no-progress", "--out", str(out)])
+    took = _interrupt_after(proc, 3.0)
+    _, err = proc.communicate()
+    assert proc.returncode == 130, err
+    assert took < 2.0, (took, err)  # within about a second (plus interpreter shutdown)
+    assert "interrupted" in err and "of 400,000 points were done" in err, err
+    assert "Traceback" not in err
+    assert not any(tmp_path.iterdir())  # nothing half-written
+
+
+SAVE_LOOP = textwrap.dedent("""
+    import sys, numpy as np, xarray as xr, drumseg
+    n = int(sys.argv[2])
+    ds = xr.Dataset({"index": (("a", "b"), np.full((n, n), 0.25)), "phi_core": (("a", "b"), np.full((n, n), 0.5))},
+                    coords={"a": np.arange(n), "b": np.arange(n)})
+    print("ready", flush=True)
+    while True:
+        drumseg.save(ds, sys.argv[1])
+""")
+
+
+@pytest.mark.parametrize("ext", [".nc", ".zarr"])
+def test_a_killed_save_leaves_the_previous_file_whole(tmp_path, ext):
+    path = tmp_path / f"map{ext}"
+    before = xr.Dataset({"index": (("a", "b"), np.full((3, 3), 0.75))}, coords={"a": np.arange(3), "b": np.arange(3)})
+    drumseg.save(before, path)
+    script = tmp_path / "loop.py"
+    script.write_text(SAVE_LOOP)
+    rng = np.random.default_rng(7)
+    for _ in range(2):
+        proc = subprocess.Popen([sys.executable, str(script), str(path), "1500"], stdout=subprocess.PIPE, text=True)
+        assert proc.stdout.readline().strip() == "ready"
+        time.sleep(rng.uniform(0.2, 1.5))  # somewhere inside a write (each takes ~0.3-1 s)
+        proc.kill()
+        proc.wait(timeout=30)
+        proc.stdout.close()
+        opener = xr.open_zarr if ext == ".zarr" else xr.open_dataset
+        with opener(path) as back:
+            index = back["index"].values
+        # the previous map, or a complete new one: never a store with NaN variables
+        assert np.all(index == 0.75) or (index.shape == (1500, 1500) and np.all(index == 0.25))
+        if index.shape == (1500, 1500):
+            with opener(path) as back:
+                assert np.all(back["phi_core"].values == 0.5)
+
+
+def test_save_replaces_an_existing_map_only_when_complete(tmp_path):
+    path = tmp_path / "m.zarr"
+    a = xr.Dataset({"index": ("s", np.array([0.1, 0.2]))})
+    b = xr.Dataset({"index": ("s", np.array([0.3, 0.4, 0.5]))})
+    drumseg.save(a, path)
+    drumseg.save(b, path)
+    with xr.open_zarr(path) as back:
+        np.testing.assert_array_equal(back["index"].values, [0.3, 0.4, 0.5])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.zarr"]  # no temporary left
+
+
+@pytest.mark.parametrize("path,match", [("/nonexistent/a.nc", "does not exist"), ("a.csv", r"\.zarr .* or \.nc")])
+def test_destination_checked_before_the_map(path, match, capsys, tmp_path, monkeypatch):
+    import re
+
+    from drumseg import cli, sweeps
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sweeps, "sweep", lambda *a, **k: pytest.fail("the map was computed before the check"))
+    assert cli.main([*BIG_MAP, "--no-progress", "--out", path]) == 2
+    assert re.search(match, capsys.readouterr().err)
