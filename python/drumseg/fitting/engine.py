@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import registry
 from .data import FitData, fit_data
-from .model import NODES, RTOL
+from .model import NODES, NODES_MAX, QUADRATURE_TOL, RTOL
 from .objective import Problem, dv_dz, from_z, to_z
 from .result import FitResult
 
@@ -240,7 +240,7 @@ def fit(data, scene: str, free=None, fixed: Optional[Mapping[str, float]] = None
     missing = [p.name for p in sc.params if p.required and p.name not in free and p.name not in fixed]
     if missing:
         raise ValueError(f"scene {sc.name!r} needs a value for {', '.join(missing)}: free it or give fixed=")
-    probe = {k: v for k, v in dict(fixed, **start).items()}
+    probe = {k: v for k, v in dict(fixed, **start).items() if k not in ("Phi", "fill")}
     for p in sc.params:
         if p.name in free and p.name not in probe:
             probe[p.name] = p.default if p.default is not None else START_GRID[p.kind][len(START_GRID[p.kind]) // 2]
@@ -272,5 +272,18 @@ def fit(data, scene: str, free=None, fixed: Optional[Mapping[str, float]] = None
         return result_at(problem, zs[0], -10, f"the model fails at every start point ({msg}): give start values",
                          False, J=np.zeros((fd.size, len(free))))
     zstart = zs[int(np.argmin(chi2s))]
-    opt = minimise(problem, zstart, max_nfev)
+    nfev = 0
+    while True:
+        opt = minimise(problem, zstart, max_nfev)
+        if not any(sl is not None and sl[2] > 1 for sl in problem.layout.slices) or nodes >= NODES_MAX:
+            break
+        # the bin means at the best point with twice the nodes: refine where a front needs it
+        finer = Problem(sc, fd, free, fixed_vals, rtol, 2 * nodes)
+        a, b = problem.evaluate(opt.x), finer.evaluate(opt.x)
+        if not (a[1] and b[1]) or np.max(np.abs(a[3] - b[3]) / fd.err) <= QUADRATURE_TOL:
+            nfev += finer.nfev
+            break
+        nfev += problem.nfev
+        nodes, problem, zstart = 2 * nodes, finer, opt.x
+    problem.nfev += nfev
     return result_at(problem, opt.x, opt.status, opt.message, opt.status > 0, J=opt.jac)

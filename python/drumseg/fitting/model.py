@@ -27,10 +27,17 @@ from .. import _core
 from ..registry import Scene
 from .data import FitData
 
-__all__ = ["NODES", "bed_weight", "bin_nodes", "Prediction", "predict_many", "Layout", "layout"]
+__all__ = ["NODES", "QUADRATURE_TOL", "NODES_MAX", "bed_weight", "bin_nodes", "Prediction", "predict_many", "Layout", "layout"]
 
-#: Gauss-Legendre nodes per radial bin (docs/fit.md: the bin mean against the centre value).
-NODES = 4
+#: Gauss-Legendre nodes per radial bin to start with (docs/fit.md: the bin mean against the
+#: centre value and against 64 nodes). The cost of a solve hardly depends on the number of
+#: x points, so 8 costs no more than 1; a fit checks its best point with twice the nodes and
+#: refines where a sharp front inside a bin needs more (:data:`QUADRATURE_TOL`).
+NODES = 8
+#: Largest change of any bin mean, in units of its error, allowed when the nodes are doubled.
+QUADRATURE_TOL = 0.05
+#: Most nodes per bin the refinement goes to.
+NODES_MAX = 64
 #: Accuracy asked of the core (its default): the fit's finite differences step 1e-3, so the
 #: model's error enters the Jacobian at ~1e-5 relative.
 RTOL = 1e-8

@@ -16,7 +16,7 @@ from .. import registry
 from .data import Block, FitData
 from .model import NODES, predict_many
 
-__all__ = ["bin_edges", "true_bins", "synthetic_profile"]
+__all__ = ["bin_edges", "true_bins", "synthetic_profile", "coverage"]
 
 
 def bin_edges(bins: int = 8, x_range=(0.05, 0.95)) -> np.ndarray:
@@ -25,8 +25,9 @@ def bin_edges(bins: int = 8, x_range=(0.05, 0.95)) -> np.ndarray:
 
 
 def true_bins(scene: str, params: Mapping[str, float], edges: np.ndarray, Phi: float = 0.5, fill: float = 0.5,
-              nodes: int = NODES) -> np.ndarray:
-    """The model's bed-area mean of phi_alpha over each bin (no noise)."""
+              nodes: int = 64) -> np.ndarray:
+    """The model's bed-area mean of phi_alpha over each bin (no noise; 64 nodes, independent of
+    the fit's quadrature)."""
     sc = registry.scene(scene)
     full = {k: float(v) for k, v in sc.check(dict(params), point=False).items()}
     x_lo, x_hi = edges[:-1], edges[1:]
@@ -61,3 +62,43 @@ def synthetic_profile(scene: str, params: Mapping[str, float], *, Phi: float = 0
         coords={"x": x},
         attrs={"fill": float(fill), "fraction": "number", "source": f"synthetic: scene {scene}, {dict(params)}, "
                f"sigma {sigma}"})
+
+
+def coverage(scene: str, truth: Mapping[str, float], free, *, reps: int = 200, sigma: float = 0.01, bins: int = 6,
+             Phi: float = 0.5, fill: float = 0.5, x_range=(0.05, 0.95), seed: int = 0, start_at_truth: bool = True):
+    """Fit ``reps`` noisy copies of the model's profile at ``truth`` and count how often each
+    free parameter's stated 1-sigma interval (value +- error) holds the truth.
+
+    ``truth`` holds the scene's parameters (and Phi, fill when they are free: their true values
+    are ``Phi``, ``fill``). ``start_at_truth``: start each fit at the truth (the fits' own
+    start grid is tested elsewhere; this keeps the loop fast). Returns a dict with per
+    parameter: 'covered' (fraction), 'pull_mean', 'pull_std' ((value - truth)/error), the
+    number of failed fits and of fits, and the median p-value.
+    """
+    from .engine import fit
+
+    rng = np.random.default_rng(seed)
+    sc_params = {k: v for k, v in truth.items() if k not in ("Phi", "fill")}
+    mean = true_bins(scene, sc_params, bin_edges(bins, x_range), Phi, fill)
+    free = tuple(free)
+    true = dict(sc_params, Phi=Phi, fill=fill)
+    fixed = {k: v for k, v in sc_params.items() if k not in free}
+    pulls = {k: [] for k in free}
+    pvals, failed = [], 0
+    for _ in range(reps):
+        ds = synthetic_profile(scene, sc_params, Phi=Phi, fill=fill, bins=bins, x_range=x_range, sigma=sigma,
+                               rng=rng, truth=mean)
+        start = {k: true[k] for k in free} if start_at_truth else {}
+        res = fit(ds, scene, free=free, fixed=fixed, **start)
+        if not res.success:
+            failed += 1
+            continue
+        pvals.append(res.pvalue)
+        for k in free:
+            pulls[k].append((res.values[k] - true[k]) / res.errors[k])
+    out = {"reps": reps, "failed": failed, "median_pvalue": float(np.median(pvals)) if pvals else float("nan")}
+    for k, p in pulls.items():
+        p = np.asarray(p)
+        out[k] = {"covered": float(np.mean(np.abs(p) <= 1.0)), "pull_mean": float(np.mean(p)),
+                  "pull_std": float(np.std(p, ddof=1))}
+    return out
