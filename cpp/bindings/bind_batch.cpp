@@ -4,9 +4,11 @@
 #include <pybind11/stl.h>
 
 #include <atomic>
+#include <algorithm>
 #include <cmath>
 #include <string>
 
+#include "drumseg/format.hpp"
 #include "drumseg/batch.hpp"
 #include "drumseg/status.hpp"
 
@@ -38,11 +40,13 @@ void bind_batch(py::module_& m) {
         .def(py::init<>())
         .def("cancel", [](CancelToken& t) { t.flag.store(true); }, "Ask every solve_batch using this token to stop")
         .def_property_readonly("cancelled", [](const CancelToken& t) { return t.flag.load(); });
-    m.def("output_names", &output_names, "Names accepted by solve_batch(outputs=...)");
+    m.def("output_names", &output_names, "Scalar outputs of solve_batch (one value per point)");
+    m.def("profile_output_names", &profile_output_names,
+          "Profile outputs of solve_batch (len(x) values per point; need x=)");
     m.def(
         "solve_batch",
         [](py::dict columns, const std::vector<std::string>& outputs, double rtol, const std::string& method,
-           int workers, std::size_t nmax, double hmin, bool variance_tables, CancelToken* cancel) {
+           int workers, std::size_t nmax, double hmin, bool variance_tables, CancelToken* cancel, py::object x_arg) {
             static const char* names[] = {"g_aa", "g_ab", "g_ba", "g_bb", "c_a", "c_b", "p", "a", "Phi", "fill"};
             std::vector<Column> cols;
             py::ssize_t n = -1;
@@ -64,6 +68,20 @@ void bind_batch(py::module_& m) {
             }
             std::vector<Output> outs;
             for (const auto& o : outputs) outs.push_back(output_from_name(o));
+            const bool profiles = std::any_of(outs.begin(), outs.end(), is_profile);
+            Column x;
+            if (!x_arg.is_none()) {
+                x = py::cast<Column>(x_arg);
+                if (x.ndim() != 1) throw std::invalid_argument("x must be a 1-D array");
+                for (py::ssize_t k = 0; k < x.size(); ++k) {
+                    const double xk = x.data()[k];
+                    if (!(std::isfinite(xk) && xk > -1.0 && xk < 1.0))
+                        throw std::invalid_argument("x must lie in (-1, 1) (position along the free surface), got " +
+                                                    format_number(xk));
+                }
+            }
+            if (profiles && x_arg.is_none())
+                throw std::invalid_argument("outputs 'u_alpha' and 'phi_alpha' need x (positions in (-1, 1))");
             SolveOptions opt;
             opt.rtol = rtol;
             opt.method = method_from_name(method);
@@ -72,10 +90,17 @@ void bind_batch(py::module_& m) {
             BatchParams P{cols[0].data(), cols[1].data(), cols[2].data(), cols[3].data(), cols[4].data(),
                           cols[5].data(), cols[6].data(), cols[7].data(), cols[8].data(), cols[9].data(),
                           static_cast<std::size_t>(n)};
+            if (profiles) {
+                P.x = x.data();
+                P.nx = static_cast<std::size_t>(x.size());
+            }
             std::vector<py::array_t<double>> result;
             std::vector<double*> ptrs;
             for (std::size_t j = 0; j < outs.size(); ++j) {
-                result.emplace_back(n);
+                if (is_profile(outs[j]))
+                    result.emplace_back(std::vector<py::ssize_t>{n, static_cast<py::ssize_t>(P.nx)});
+                else
+                    result.emplace_back(n);
                 ptrs.push_back(result.back().mutable_data());
             }
             py::array_t<int> status(n);
@@ -97,11 +122,13 @@ void bind_batch(py::module_& m) {
         },
         py::arg("columns"), py::arg("outputs"), py::arg("rtol") = 1e-8, py::arg("method") = "auto",
         py::arg("workers") = 0, py::arg("nmax") = 200000, py::arg("hmin") = 1e-14, py::arg("variance_tables") = false,
-        py::arg("cancel") = py::none(),
+        py::arg("cancel") = py::none(), py::arg("x") = py::none(),
         "Solve many points: columns g_aa, g_ab, g_ba, g_bb, c_a, c_b, p, a, Phi, fill (1-D float64, equal length); "
         "returns a dict output name -> array and 'status' (int32, >= 0 success). variance_tables: serve "
         "percolation-like points of a half-filled drum from one ODE per mixture (for maps whose consecutive "
-        "points share a mixture and differ in Phi; see docs/methods.md). cancel: a CancelToken; once cancelled, "
+        "points share a mixture and differ in Phi; see docs/methods.md). x: positions in (-1, 1) for the profile "
+        "outputs 'u_alpha' and 'phi_alpha', returned as (n, len(x)) arrays equal to solve() at the same point and x "
+        "(NaN where the point failed). cancel: a CancelToken; once cancelled, "
         "the batch stops between points and raises Cancelled. Ctrl-C stops it within about 0.1 s plus one point "
         "and raises KeyboardInterrupt. An error of the run itself (MemoryError, RuntimeError) is raised after "
         "the threads stopped; no partial result is returned.");

@@ -17,11 +17,17 @@
 namespace drumseg {
 
 namespace {
-const std::vector<std::string> NAMES = {"u0",       "index",     "lacey",           "phi_core",
-                                        "phi_wall", "asymmetry", "loading_residual", "nfev"};
+// In the order of enum Output: the scalar outputs, then the profiles.
+const std::vector<std::string> NAMES = {"u0",       "index",     "lacey",           "phi_core", "phi_wall",
+                                        "asymmetry", "loading_residual", "nfev", "u_alpha",  "phi_alpha"};
+const std::size_t N_SCALAR = 8;
+const std::vector<std::string> SCALAR_NAMES(NAMES.begin(), NAMES.begin() + N_SCALAR);
+const std::vector<std::string> PROFILE_NAMES(NAMES.begin() + N_SCALAR, NAMES.end());
 }
 
-const std::vector<std::string>& output_names() { return NAMES; }
+const std::vector<std::string>& output_names() { return SCALAR_NAMES; }
+const std::vector<std::string>& profile_output_names() { return PROFILE_NAMES; }
+bool is_profile(Output o) { return static_cast<std::size_t>(o) >= N_SCALAR; }
 
 Output output_from_name(const std::string& name) {
     for (std::size_t k = 0; k < NAMES.size(); ++k)
@@ -56,6 +62,7 @@ double pick(const Metrics& m, std::size_t nfev, Output o) {
         case Output::asymmetry: return m.asymmetry;
         case Output::loading_residual: return m.loading_residual;
         case Output::nfev: return static_cast<double>(nfev);
+        default: break;  // profiles: not a scalar
     }
     return NAN;
 }
@@ -91,7 +98,7 @@ void solve_batch(const BatchParams& P, const SolveOptions& options, const std::v
     // index, lacey, phi_core, phi_wall, u0 come from the variance table (variance_table.hpp),
     // one ODE per mixture; points it cannot serve to rtol are solved on their own.
     const bool tables = variance_tables && options.method == Method::automatic && wants.index && !wants.loading &&
-                        !wants.asymmetry;
+                        !wants.asymmetry && !std::any_of(outputs.begin(), outputs.end(), is_profile);
 
     // Blocks of points taken by the threads one at a time: 64 points balance cheap and costly
     // ones; with variance tables a block is a run of points sharing a mixture (up to 1024),
@@ -118,8 +125,25 @@ void solve_batch(const BatchParams& P, const SolveOptions& options, const std::v
         return failed.load(std::memory_order_relaxed) || cancel.load(std::memory_order_relaxed);
     };
 
+    // Profiles at x: each point solved as solve() does with every metric (Wants{}), so that
+    // u_alpha, phi_alpha and the metrics equal a single solve bit for bit.
+    const bool profiles = std::any_of(outputs.begin(), outputs.end(), is_profile);
+    const std::vector<double> x = profiles ? std::vector<double>(P.x, P.x + P.nx) : std::vector<double>{};
+    // Output j of point i: a scalar out[j][i], or the nx values of a profile from out[j] + i nx.
+    auto store = [&](std::size_t i, const Metrics* metrics, std::size_t nfev, const Solution* s) {
+        for (std::size_t j = 0; j < outputs.size(); ++j) {
+            const Output o = outputs[j];
+            if (is_profile(o)) {
+                double* row = out[j] + i * P.nx;
+                const std::vector<double>* v = !s ? nullptr : o == Output::u_alpha ? &s->u_alpha : &s->phi_alpha;
+                for (std::size_t k = 0; k < P.nx; ++k) row[k] = metrics && v ? (*v)[k] : NAN;
+            } else {
+                out[j][i] = metrics || (s && o == Output::nfev) ? pick(metrics ? *metrics : s->metrics, nfev, o)
+                                                                : NAN;
+            }
+        }
+    };
     auto solve_block = [&](PointSolver& solver, VarianceTables& table_cache, std::size_t begin, std::size_t end) {
-        const std::vector<double> no_x;
         for (std::size_t i = begin; i < end && !stopping(); ++i) {
             maybe_inject_fault(i);
             const Mixture m = mixture_at(P, i);
@@ -128,17 +152,15 @@ void solve_batch(const BatchParams& P, const SolveOptions& options, const std::v
                 std::size_t nfev = 0;
                 if (tables && P.fill[i] == 0.5 && table_cache.metrics(m, P.Phi[i], options.rtol, &tm, &nfev)) {
                     status[i] = STATUS_OK;
-                    for (std::size_t j = 0; j < outputs.size(); ++j) out[j][i] = pick(tm, nfev, outputs[j]);
+                    store(i, &tm, nfev, nullptr);
                     continue;
                 }
-                const Solution s = solver.solve(m, P.Phi[i], P.fill[i], nullptr, no_x, wants);
+                const Solution s = solver.solve(m, P.Phi[i], P.fill[i], nullptr, x, profiles ? Wants{} : wants);
                 status[i] = s.status;
-                const bool ok = status_success(s.status);
-                for (std::size_t j = 0; j < outputs.size(); ++j)
-                    out[j][i] = ok || outputs[j] == Output::nfev ? pick(s.metrics, s.nfev, outputs[j]) : NAN;
+                store(i, status_success(s.status) ? &s.metrics : nullptr, s.nfev, &s);
             } catch (const std::invalid_argument&) {
                 status[i] = STATUS_INVALID_INPUT;
-                for (std::size_t j = 0; j < outputs.size(); ++j) out[j][i] = NAN;
+                store(i, nullptr, 0, nullptr);
             }
         }
     };

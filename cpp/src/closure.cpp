@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "drumseg/format.hpp"
+
 namespace drumseg {
 
 namespace {
@@ -18,7 +20,7 @@ bool clamp_unit(double& phi) {
 void require_positive(double value, const char* name) {
     if (!(std::isfinite(value) && value > 0.0))
         throw std::invalid_argument(std::string(name) + " must be a finite number > 0, got " +
-                                    std::to_string(value));
+                                    format_number(value));
 }
 
 // Quantities of e16 at composition u, scaled by sigma = e^{-max(pu, 0)} so that
@@ -55,7 +57,7 @@ void validate(const Mixture& m) {
     require_positive(m.c_b, "gamma_c[1] (c_b)");
     require_positive(m.a, "a");
     if (!std::isfinite(m.p))
-        throw std::invalid_argument("p must be a finite number, got " + std::to_string(m.p));
+        throw std::invalid_argument("p must be a finite number, got " + format_number(m.p));
 }
 
 Closure::Closure(const Mixture& m) : m_(m) {

@@ -4,12 +4,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "drumseg/format.hpp"
+
 namespace drumseg {
 
 Fill make_fill(double f) {
     if (!(std::isfinite(f) && f > 0.0 && f < 1.0))
         throw std::invalid_argument("fill must be in (0, 1) (filled fraction of the drum cross-section), got " +
-                                    std::to_string(f));
+                                    format_number(f));
     Fill g;
     g.f = f;
     if (f == 0.5) return g;  // beta = pi/2 exactly: W = pi/2, no dead core

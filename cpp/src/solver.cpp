@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "drumseg/format.hpp"
 #include "drumseg/fill.hpp"
 #include "drumseg/gsl_errors.hpp"
 #include "drumseg/hermite.hpp"
@@ -22,12 +23,12 @@ namespace drumseg {
 void validate_Phi(double Phi) {
     if (!(std::isfinite(Phi) && Phi > 0.0 && Phi < 1.0))
         throw std::invalid_argument("Phi must be in (0, 1) (mean number fraction of species alpha), got " +
-                                    std::to_string(Phi));
+                                    format_number(Phi));
 }
 
 void validate_rtol(double rtol) {
     if (!(std::isfinite(rtol) && rtol > 0.0 && rtol < 1.0))
-        throw std::invalid_argument("rtol must be in (0, 1), got " + std::to_string(rtol));
+        throw std::invalid_argument("rtol must be in (0, 1), got " + format_number(rtol));
 }
 
 Method choose_method(const Closure& closure, double Phi, double rtol) {
@@ -269,7 +270,7 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
     for (double xi : x)
         if (!(std::isfinite(xi) && xi > -1.0 && xi < 1.0))
             throw std::invalid_argument("x must lie in (-1, 1) (position along the free surface), got " +
-                                        std::to_string(xi));
+                                        format_number(xi));
 
     const Method method = options.method == Method::automatic ? choose_method(closure, Phi, options.rtol)
                                                               : options.method;

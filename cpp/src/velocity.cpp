@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "drumseg/format.hpp"
 #include "drumseg/gsl_errors.hpp"
 #include "drumseg/status.hpp"
 
@@ -20,7 +21,7 @@ double Flow::C(double u) const {
 
 void validate(const Flow& f) {
     auto bad = [](const std::string& what, double v) {
-        throw std::invalid_argument(what + ", got " + std::to_string(v));
+        throw std::invalid_argument(what + ", got " + format_number(v));
     };
     if (!(std::isfinite(f.g) && f.g > 0)) bad("g must be a finite number > 0 (g* = g/(omega^2 L))", f.g);
     for (double th : {f.theta_a, f.theta_b})
@@ -42,8 +43,8 @@ void validate(const Flow& f) {
         if (!(h(u) > 0) || !(f.C(u) > 0))
             throw std::invalid_argument(
                 "flow: C = g (sin theta_r - mu cos theta_r) must be > 0, i.e. tan(theta_r) > mu, at every "
-                "composition (the layer does not flow otherwise); got C = " + std::to_string(f.C(u)) +
-                " at u_alpha = " + std::to_string(u));
+                "composition (the layer does not flow otherwise); got C = " + format_number(f.C(u)) +
+                " at u_alpha = " + format_number(u));
     }
 }
 

@@ -16,16 +16,22 @@
 
 namespace drumseg {
 
-enum class Output { u0, index, lacey, phi_core, phi_wall, asymmetry, loading_residual, nfev };
+// The metrics of a point, then the profiles at the batch's x (nx values per point).
+enum class Output { u0, index, lacey, phi_core, phi_wall, asymmetry, loading_residual, nfev, u_alpha, phi_alpha };
 
-// "index", "phi_core", ...; throws std::invalid_argument listing the valid names.
+// "index", "phi_core", ..., "u_alpha"; throws std::invalid_argument listing the valid names.
 Output output_from_name(const std::string& name);
-const std::vector<std::string>& output_names();
+const std::vector<std::string>& output_names();          // the scalar outputs (one value per point)
+const std::vector<std::string>& profile_output_names();  // u_alpha, phi_alpha (nx values per point)
+bool is_profile(Output o);
 
-// The parameter columns of one batch, each n values (already broadcast).
+// The parameter columns of one batch, each n values (already broadcast), and the positions
+// x in (-1, 1) of the profile outputs (checked by the caller).
 struct BatchParams {
     const double *g_aa, *g_ab, *g_ba, *g_bb, *c_a, *c_b, *p, *a, *Phi, *fill;
     std::size_t n;
+    const double* x = nullptr;
+    std::size_t nx = 0;
 };
 
 // Thrown by solve_batch when its cancel flag was set before the batch finished: points
@@ -45,7 +51,8 @@ struct BatchControl {
     double poll_seconds = 0.05;
 };
 
-// Solves every point; out[j][i] is output j at point i, status[i] the point's code
+// Solves every point; out[j][i] is scalar output j at point i (a profile output: out[j][i nx + k]
+// at x[k], from a solve with every metric so that it equals solve() bit for bit), status[i] the point's code
 // (status.hpp; STATUS_INVALID_INPUT for a point the model rejects). A failing point
 // gets NaN and its status and never stops the batch. workers <= 0: all cores.
 // variance_tables: serve percolation-like points of a half-filled drum from one ODE per
