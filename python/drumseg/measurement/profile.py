@@ -1,0 +1,115 @@
+"""Radial bins of the bed, their model coordinate x, their bed-area weight, and block errors.
+
+The bed is in solid-body rotation, so its composition is carried on circular streamlines:
+a bin is an annulus r_lo <= r < r_hi about the drum axis. On the deposition half the
+streamline of radius r leaves the surface at
+
+    x = sqrt(rho^2 - cot^2 beta),  rho = r / L                     (MODEL.md section 4)
+
+(cot beta = d / L). Streamlines with r < |d| never reach the surface: for fill < 1/2
+(d > 0) they lie above the surface and hold no bed; for fill > 1/2 (d < 0) they form the
+**dead core**, measured but without an x. A bin is split at r = |d| so that no bin
+straddles the two.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["RadialBins", "radial_bins", "bed_area", "block_slices", "block_ratios"]
+
+
+@dataclass(frozen=True)
+class RadialBins:
+    """Edges (data units), which bins circulate (have an x) and their model coordinates."""
+
+    edges: np.ndarray
+    circulating: np.ndarray  # bool per bin: False for the dead core
+    x_lo: np.ndarray
+    x_hi: np.ndarray
+    x: np.ndarray  # at the bin's centre radius
+    area: np.ndarray  # model bed area of each bin (below the chord)
+
+    @property
+    def r(self) -> np.ndarray:
+        return 0.5 * (self.edges[1:] + self.edges[:-1])
+
+    def index_of(self, r: np.ndarray) -> np.ndarray:
+        """Bin index of each radius, -1 outside the edges."""
+        k = np.searchsorted(self.edges, r, side="right") - 1
+        return np.where((k >= 0) & (k < self.edges.size - 1), k, -1)
+
+
+def _x_of_r(r, d: float, L: float):
+    return np.sqrt(np.clip((r / L) ** 2 - (d / L) ** 2, 0.0, None))
+
+
+@functools.lru_cache(maxsize=8)
+def _gauss(n: int):
+    return np.polynomial.legendre.leggauss(n)
+
+
+def bed_area(lo: float, hi: float, d: float, n: int = 48) -> float:
+    """Area of the annulus lo <= r < hi below the chord at distance d below the centre:
+    int 2 r arccos(d / r) dr (the arc inside the bed; a full circle inside a dead core)."""
+    t, w = _gauss(n)
+    r = 0.5 * (hi - lo) * t + 0.5 * (hi + lo)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        arc = 2.0 * np.arccos(np.clip(d / r, -1.0, 1.0))
+    return float(0.5 * (hi - lo) * np.sum(w * r * arc))
+
+
+def radial_bins(bins, drum_radius: float, d: float, L: float) -> RadialBins:
+    """Radial bins from a number (equal widths on [0, R]) or from edges, cut to the bed.
+
+    Bins (or their parts) inside r < d (fill < 1/2: no bed there) are removed; for
+    fill > 1/2 a bin is split at r = |d| (the edge of the dead core).
+    """
+    R = float(drum_radius)
+    if isinstance(bins, (int, np.integer)) and not isinstance(bins, bool):
+        if bins < 1:
+            raise ValueError(f"bins must be >= 1 (a number of radial bins) or increasing edges, got {bins}")
+        edges = np.linspace(0.0, R, int(bins) + 1)
+    else:
+        try:
+            edges = np.asarray(bins, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"bins must be a number of bins or an array of edges, got {bins!r}") from None
+        if edges.ndim != 1 or edges.size < 2 or not np.all(np.isfinite(edges)) or np.any(np.diff(edges) <= 0):
+            raise ValueError("bins as edges must be a 1-D increasing array of >= 2 finite radii")
+        if edges[0] < 0 or edges[-1] > R * (1 + 1e-12):
+            raise ValueError(f"bin edges must lie in [0, drum_radius = {R:g}], got [{edges[0]:g}, {edges[-1]:g}]")
+    core = abs(d)
+    if d > 0:  # fill < 1/2: nothing of the bed at r < d
+        edges = np.unique(np.clip(edges, core, None))
+    elif d < 0 and edges[0] < core < edges[-1] and not np.any(np.isclose(edges, core)):
+        edges = np.sort(np.r_[edges, core])
+    if edges.size < 2:
+        raise ValueError(f"no radial bin reaches the bed (the surface passes {d:.4g} below the centre)")
+    lo, hi = edges[:-1], edges[1:]
+    circ = lo >= core * (1 - 1e-12) if d < 0 else np.ones(lo.size, bool)
+    mid = 0.5 * (lo + hi)
+    x_lo = np.where(circ, _x_of_r(lo, d, L), np.nan)
+    x_hi = np.where(circ, _x_of_r(hi, d, L), np.nan)
+    x = np.where(circ, _x_of_r(mid, d, L), np.nan)
+    area = np.array([bed_area(a, b, d) for a, b in zip(lo, hi)])
+    return RadialBins(edges=edges, circulating=circ, x_lo=x_lo, x_hi=x_hi, x=x, area=area)
+
+
+def block_slices(n: int, blocks: int):
+    """Contiguous blocks of n snapshots (np.array_split: lengths differ by at most 1)."""
+    return [s for s in np.array_split(np.arange(n), min(blocks, n)) if s.size]
+
+
+def block_ratios(num: np.ndarray, den: np.ndarray, blocks) -> np.ndarray:
+    """Pooled ratio sum(num)/sum(den) over the snapshots of each block (axis 0)."""
+    out = []
+    for idx in blocks:
+        dn = den[idx].sum(axis=0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out.append(num[idx].sum(axis=0) / dn)
+    return np.array(out)

@@ -1,0 +1,151 @@
+"""Synthetic drums: grains sampled from a KNOWN bed profile, to test :func:`drumseg.measure`.
+
+The sampler is deliberately simple, so that what a measurement should find is known in
+closed form or by quadrature: grain centres are uniform in the charge (inside
+r < R - r_max, below the surface line); a grain deeper than the flowing layer
+``delta(s) = layer_depth sqrt(1 - (s/L)^2)`` is in the bed, is of species alpha with the
+probability that makes the local ``fraction`` of alpha equal ``phi_alpha(x(r))``
+(x = sqrt(rho^2 - cot^2 beta), MODEL.md section 4; the dead core, r < |d|, at
+``core_phi``) and moves in solid-body rotation; a grain in the layer is alpha with
+probability ``layer_phi`` and flows downslope at ``surface_speed (1 - depth / delta)``.
+Grains whose top would stick out of the surface are dropped. Velocities get Gaussian
+noise. Each snapshot is an independent draw.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Callable, Optional, Tuple
+
+import numpy as np
+
+from .snapshots import Snapshot, Snapshots
+
+__all__ = ["sample_drum", "fill_to_offset", "alpha_probability"]
+
+
+def fill_to_offset(fill: float, drum_radius: float) -> float:
+    """Distance d of the chord below the centre for a filled fraction (f = (beta - sin b cos b)/pi)."""
+    if not 0 < fill < 1:
+        raise ValueError(f"fill must be in (0, 1), got {fill}")
+    lo, hi = 0.0, math.pi
+    for _ in range(100):  # bisection on beta: f(beta) is increasing
+        mid = 0.5 * (lo + hi)
+        if (mid - math.sin(mid) * math.cos(mid)) / math.pi < fill:
+            lo = mid
+        else:
+            hi = mid
+    return drum_radius * math.cos(0.5 * (lo + hi))
+
+
+def alpha_probability(phi, size_a: float, size_b: float):
+    """Per-grain probability of alpha that makes the local fraction (weights size_a, size_b) equal phi."""
+    phi = np.asarray(phi, dtype=np.float64)
+    return (phi / size_a) / (phi / size_a + (1.0 - phi) / size_b)
+
+
+def sample_drum(phi_alpha: Callable[[np.ndarray], np.ndarray], *, fill: float = 0.5, drum_radius: float = 40.0,
+                surface_angle: float = 25.0, n_grains: int = 3000, n_snapshots: int = 10,
+                radii: Tuple[float, float] = (0.5, 1.0), types: Tuple[int, int] = (1, 2), fraction: str = "number",
+                layer_depth: float = 8.0, layer_phi: float = 0.5, core_phi: Optional[float] = None,
+                omega: float = 0.01, surface_speed: Optional[float] = None, velocity_noise: float = 0.1,
+                rotation: str = "ccw", centre: Tuple[float, float] = (0.0, 0.0), s_shape: float = 0.0,
+                dimension: int = 2, axial_length: float = 10.0, velocities: bool = True,
+                seed=None) -> Snapshots:
+    """Snapshots of a drum whose bed holds the profile ``phi_alpha(x)`` (see the module docstring).
+
+    Parameters
+    ----------
+    phi_alpha : callable
+        Bed fraction of alpha (in the measure ``fraction``) against x in [0, 1].
+    fill, drum_radius, surface_angle :
+        The geometry (surface angle in degrees, rising in the direction the bed turns to).
+    n_grains : int
+        Grain centres drawn per snapshot before those sticking out of the surface are dropped.
+    radii : (r_alpha, r_beta)
+    types : (type_alpha, type_beta)
+    fraction : "number", "area" or "volume"
+    layer_depth : float
+        Flowing-layer thickness at mid-chord.
+    layer_phi, core_phi : float
+        Per-grain alpha probability in the flowing layer; bed fraction in the dead core
+        (default ``phi_alpha(0)``).
+    omega, surface_speed, velocity_noise :
+        Drum angular speed; the layer's surface speed (default 2 omega R); the velocity
+        noise's standard deviation in units of omega R.
+    rotation : "ccw" or "cw"
+    s_shape : float
+        Bends the surface's ends (beyond 50 % of the half-chord) towards the horizontal by
+        ``s_shape L (|s|/L - 0.5)^2``: an S-shaped surface.
+    dimension : 2 or 3
+        3: grains get z uniform in [0, axial_length) (drum axis along z).
+    velocities : bool
+        Include velocity columns.
+    seed : int or numpy Generator
+
+    Returns
+    -------
+    Snapshots
+    """
+    rng = np.random.default_rng(seed)
+    R = float(drum_radius)
+    d = fill_to_offset(fill, R)
+    L = math.sqrt(R * R - d * d)
+    th = math.radians(surface_angle)
+    power = 3 if dimension == 3 else 2
+    size = {"number": (1.0, 1.0), "area": (radii[0] ** 2, radii[1] ** 2),
+            "volume": (radii[0] ** 3, radii[1] ** 3)}[fraction]
+    U = 2.0 * omega * R if surface_speed is None else surface_speed
+    rmax = max(radii)
+    core = float(phi_alpha(np.array([0.0]))[0]) if core_phi is None else core_phi
+    frames = []
+    for k in range(n_snapshots):
+        # centres uniform in the disc r < R - rmax, kept below the surface (rejection)
+        m = 0
+        hs, us = [], []
+        while m < n_grains:
+            rr = (R - rmax) * np.sqrt(rng.random(2 * n_grains))
+            aa = 2 * np.pi * rng.random(2 * n_grains)
+            h, u = rr * np.cos(aa), rr * np.sin(aa)
+            s = h * math.cos(th) + u * math.sin(th)
+            depth = -(-h * math.sin(th) + u * math.cos(th)) - d
+            bend = s_shape * L * np.sign(s) * np.clip(np.abs(s) / L - 0.5, 0, None) ** 2
+            ok = depth + bend > 0  # the S-shaped surface lies 'bend' above/below the line
+            hs.append(h[ok])
+            us.append(u[ok])
+            m += int(ok.sum())
+        h, u = np.concatenate(hs)[:n_grains], np.concatenate(us)[:n_grains]
+        s = h * math.cos(th) + u * math.sin(th)
+        depth = -(-h * math.sin(th) + u * math.cos(th)) - d
+        bend = s_shape * L * np.sign(s) * np.clip(np.abs(s) / L - 0.5, 0, None) ** 2
+        delta = layer_depth * np.sqrt(np.clip(1 - (s / L) ** 2, 0, None))
+        r = np.hypot(h, u)
+        in_bed = depth > delta
+        x = np.sqrt(np.clip((r / L) ** 2 - (d / L) ** 2, 0, None))
+        phi_here = np.where(r < abs(d), core, phi_alpha(np.clip(x, 0, 1))) if d < 0 else phi_alpha(np.clip(x, 0, 1))
+        p_bed = alpha_probability(phi_here, *size)
+        p = np.where(in_bed, p_bed, layer_phi)
+        is_a = rng.random(h.size) < p
+        rad = np.where(is_a, radii[0], radii[1])
+        keep = depth + bend > rad  # no grain sticks out of the surface
+        h, u, s, depth, delta, r, in_bed, is_a, rad = (v[keep] for v in (h, u, s, depth, delta, r, in_bed, is_a, rad))
+        vh = -omega * u  # solid-body rotation, ccw
+        vu = omega * h
+        flow = np.where(in_bed, 0.0, U * (1 - depth / np.where(delta > 0, delta, 1.0)))
+        vh = np.where(in_bed, vh, -flow * math.cos(th))
+        vu = np.where(in_bed, vu, -flow * math.sin(th))
+        vh = vh + velocity_noise * omega * R * rng.standard_normal(h.size)
+        vu = vu + velocity_noise * omega * R * rng.standard_normal(h.size)
+        if rotation == "cw":
+            h, vh = -h, -vh
+        cols = {"x": h + centre[0], "y": u + centre[1], "type": np.where(is_a, types[0], types[1]), "radius": rad,
+                "id": np.arange(h.size)}
+        if velocities:
+            cols.update(vx=vh, vy=vu)
+        if dimension == 3:
+            cols["z"] = axial_length * rng.random(h.size)
+            if velocities:
+                cols["vz"] = 0.01 * omega * R * rng.standard_normal(h.size)
+        frames.append(Snapshot.checked(k, **cols, k=k))
+    del power
+    return Snapshots(frames, source=f"sample_drum(fill={fill}, angle={surface_angle}, seed={seed})")
