@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import registry
 from .data import FitData, fit_data
-from .model import NODES, NODES_MAX, QUADRATURE_TOL, RTOL
+from .model import NODES, NODES_MAX, QUADRATURE_TOL, RTOL, valid_bins
 from .objective import Problem, dv_dz, from_z, to_z
 from .result import FitResult
 
@@ -108,9 +108,11 @@ def _covariance(J: np.ndarray) -> Tuple[np.ndarray, bool]:
 def result_at(problem: Problem, z: np.ndarray, status: int, opt_message: str, converged: bool,
               J: Optional[np.ndarray] = None) -> FitResult:
     """The FitResult of ``problem`` at z: covariance from the Jacobian there, goodness of fit."""
-    from scipy.stats import chi2 as chi2_dist
+    from scipy.special import chdtrc  # P(chi^2_ndf >= chi2) without importing scipy.stats
 
-    r, ok, model_msg, pred, valid = problem.evaluate(z)
+    r, ok, model_msg, pred = problem.evaluate(z)
+    valid = valid_bins(problem.scene, problem.data, problem.param_set(z), problem.layout) if ok else \
+        np.zeros(problem.y.size, dtype=bool)
     if J is None:
         J = problem.jacobian(z)
     jac_failed = list(getattr(problem, "jac_failed", []))
@@ -126,7 +128,7 @@ def result_at(problem: Problem, z: np.ndarray, status: int, opt_message: str, co
     m = problem.y.size
     ndf = m - len(problem.free)
     chi2 = float(np.sum(r ** 2)) if ok else math.inf
-    pvalue = float(chi2_dist.sf(chi2, ndf)) if (ok and ndf > 0) else math.nan
+    pvalue = float(chdtrc(ndf, chi2)) if (ok and ndf > 0) else math.nan
     notes = [opt_message]
     if not ok:
         notes.append(f"the model fails at the final parameters: {model_msg}")

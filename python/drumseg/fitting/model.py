@@ -11,12 +11,12 @@ so the model's value of a bin is the w-weighted mean of phi_alpha over the bin, 
 :data:`NODES` Gauss-Legendre nodes per bin (docs/fit.md shows why that is enough).
 
 :func:`predict_many` is the one place that calls the C++ core: every model evaluation of a
-fit (the point, the finite-difference Jacobian of all parameters, the start grid) is one call.
+fit (the point, the finite-difference Jacobian of all parameters, the start grid) is one
+``_core.solve_batch`` call with the profile at the bins' nodes (``x=``).
 """
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import List, Mapping, Sequence, Tuple
@@ -27,7 +27,7 @@ from .. import _core
 from ..registry import Scene
 from .data import FitData
 
-__all__ = ["NODES", "QUADRATURE_TOL", "NODES_MAX", "bed_weight", "bin_nodes", "Prediction", "predict_many", "Layout", "layout"]
+__all__ = ["NODES", "QUADRATURE_TOL", "NODES_MAX", "bed_weight", "bin_nodes", "Prediction", "predict_many", "valid_bins", "Layout", "layout"]
 
 #: Gauss-Legendre nodes per radial bin to start with (docs/fit.md: the bin mean against the
 #: centre value and against 64 nodes). The cost of a solve hardly depends on the number of
@@ -38,6 +38,8 @@ NODES = 8
 QUADRATURE_TOL = 0.05
 #: Most nodes per bin the refinement goes to.
 NODES_MAX = 64
+#: Batches smaller than this run on one thread.
+SMALL_BATCH = 8
 #: Accuracy asked of the core (its default): the fit's finite differences step 1e-3, so the
 #: model's error enters the Jacobian at ~1e-5 relative.
 RTOL = 1e-8
@@ -55,9 +57,14 @@ def bed_weight(x: np.ndarray, fill: float) -> np.ndarray:
     return x * np.arccos(np.clip(c / np.sqrt(x * x + c * c), -1.0, 1.0))
 
 
+@lru_cache(maxsize=16)
+def _leggauss(n: int):
+    return np.polynomial.legendre.leggauss(n)
+
+
 def bin_nodes(x_lo: np.ndarray, x_hi: np.ndarray, n: int = NODES) -> Tuple[np.ndarray, np.ndarray]:
     """Gauss-Legendre nodes (nbins, n) and weights (nbins, n) on each bin (weights sum to 1)."""
-    t, wt = np.polynomial.legendre.leggauss(n)
+    t, wt = _leggauss(int(n))
     lo, hi = np.asarray(x_lo)[:, None], np.asarray(x_hi)[:, None]
     nodes = lo + (hi - lo) * (t[None, :] + 1.0) / 2.0
     return nodes, np.broadcast_to(wt / 2.0, nodes.shape).copy()
@@ -95,54 +102,54 @@ class Prediction:
     """Model values (k, m) for k parameter sets and the m observations of a FitData.
 
     ``ok[i]`` is False when the core failed at any condition of set i (status < 0, or a NaN
-    where the data needs a value); ``message[i]`` says why. ``valid`` (k, m): each observation
-    lies inside the closure's validity band 0 < F < 1 (MODEL.md section 2) at all its nodes.
+    where the data needs a value); ``message[i]`` says why. ``nfev``: points solved.
     """
 
     values: np.ndarray
     ok: np.ndarray
     message: List[str]
-    valid: np.ndarray
     nfev: int
 
 
-def _takes_x() -> bool:
-    """Does the core's solve_batch return profiles at given x (``x=``)?"""
-    head = (getattr(_core.solve_batch, "__doc__", "") or "").splitlines()[:1]
-    return bool(head) and re.search(r"[(,]\s*x\s*:", head[0]) is not None
-
-
 def _solve_points(cols: Mapping[str, np.ndarray], x: np.ndarray, outputs: Sequence[str], rtol: float) -> dict:
-    """The core at n points: metrics (n,), 'phi_alpha' and 'valid' (n, len(x)), 'status' (n,).
-
-    One ``solve_batch`` call when the core takes ``x=`` (or no profile is needed), else one
-    ``_core.solve`` per point: the only place to change when the batch path changes.
-    """
+    """The core at n points in one ``solve_batch`` call: the metrics (n,), 'phi_alpha'
+    (n, len(x)) at the nodes (NaN where a point failed), 'status' (n,)."""
     n = cols["Phi"].size
-    metrics = [o for o in outputs if o not in ("phi_alpha", "valid")]
-    need_profile = x.size > 0
-    if not need_profile or _takes_x():
-        kw = {"x": x} if need_profile else {}
-        outs = list(metrics) + (["phi_alpha", "valid"] if need_profile else [])
-        r = _core.solve_batch(dict(cols), outputs=outs, rtol=rtol, **kw)
-        out = {k: np.asarray(r[k]) for k in metrics}
-        out["status"] = np.asarray(r["status"])
-        if need_profile:
-            out["phi_alpha"] = np.asarray(r["phi_alpha"], dtype=np.float64).reshape(n, x.size)
-            out["valid"] = np.asarray(r["valid"]).astype(bool).reshape(n, x.size)
+    outs = list(outputs) + (["phi_alpha"] if x.size else [])
+    # a fit's batches are small (1 to 2 n_free points): threads cost more than they save below
+    # SMALL_BATCH points (bench/bench_fit.py); larger ones (start grids, metric tables) use them all
+    workers = 1 if n < SMALL_BATCH else 0
+    r = _core.solve_batch(dict(cols), outputs=outs, rtol=rtol, workers=workers, **({"x": x} if x.size else {}))
+    out = {k: np.asarray(r[k]) for k in outputs}
+    out["status"] = np.asarray(r["status"])
+    out["phi_alpha"] = (np.asarray(r["phi_alpha"], dtype=np.float64).reshape(n, x.size) if x.size
+                        else np.zeros((n, 0)))
+    return out
+
+
+def valid_bins(scene: Scene, data: FitData, params: Mapping[str, float], lay: Layout = None) -> np.ndarray:
+    """Per observation: every node inside the closure's validity band 0 < F < 1 (MODEL.md
+    section 2) at one parameter set (one ``_core.solve`` per condition; metrics count as valid)."""
+    lay = lay or layout(data)
+    out = np.ones(data.size, dtype=bool)
+    if lay.x.size == 0:
         return out
-    out = {k: np.empty(n) for k in metrics}
-    out["phi_alpha"] = np.empty((n, x.size))
-    out["valid"] = np.empty((n, x.size), dtype=bool)
-    out["status"] = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        mix = _core.Mixture(*(float(cols[k][i]) for k in ("g_aa", "g_ab", "g_ba", "g_bb", "c_a", "c_b", "p", "a")))
-        r = _core.solve(mix, float(cols["Phi"][i]), float(cols["fill"][i]), None, x, rtol=rtol)
-        for k in metrics:
-            out[k][i] = r[k]
-        out["phi_alpha"][i] = r["phi_alpha"]
-        out["valid"][i] = r["valid"]
-        out["status"][i] = r["status"]
+    for ci, cond in enumerate(data.conditions):
+        v = {nm: np.float64(params[nm]) for nm in scene.names}
+        v.update({nm: np.float64(params.get(nm, cond[nm])) for nm in ("Phi", "fill")})
+        cols = scene.core_columns(v, 1)
+        mix = _core.Mixture(*(float(cols[k][0]) for k in ("g_aa", "g_ab", "g_ba", "g_bb", "c_a", "c_b", "p", "a")))
+        ok_nodes = np.asarray(_core.solve(mix, float(v["Phi"]), float(v["fill"]), None, lay.x, rtol=RTOL)["valid"],
+                              dtype=bool)
+        col = 0
+        for b, sl in zip(data.blocks, lay.slices):
+            if sl is None:
+                col += 1
+                continue
+            start, nbins, per, _ = sl
+            if b.condition == ci:
+                out[col:col + nbins] = np.all(ok_nodes[start:start + nbins * per].reshape(nbins, per), axis=1)
+            col += nbins
     return out
 
 
@@ -168,26 +175,27 @@ def predict_many(scene: Scene, data: FitData, param_sets: Sequence[Mapping[str, 
     r = _solve_points(cols, lay.x, metrics, rtol)
     status = r["status"].reshape(k, nc)
     pred = np.empty((k, data.size))
-    valid = np.ones((k, data.size), dtype=bool)
-    for i in range(k):
-        col = 0
-        for b, sl in zip(data.blocks, lay.slices):
-            j = i * nc + b.condition
-            if sl is None:
-                pred[i, col] = r[b.what][j]
-                col += 1
-                continue
-            start, nbins, per, wgl = sl
-            xs = lay.x[start:start + nbins * per].reshape(nbins, per)
-            phi = r["phi_alpha"][j, start:start + nbins * per].reshape(nbins, per)
-            ok_nodes = r["valid"][j, start:start + nbins * per].reshape(nbins, per)
-            if per == 1:
-                pred[i, col:col + nbins] = phi[:, 0]
+    col = 0
+    for b, sl in zip(data.blocks, lay.slices):
+        rows = np.arange(k) * nc + b.condition  # this block's condition in every parameter set
+        if sl is None:
+            pred[:, col] = r[b.what][rows]
+            col += 1
+            continue
+        start, nbins, per, wgl = sl
+        stop = start + nbins * per
+        phi = r["phi_alpha"][rows, start:stop].reshape(k, nbins, per)
+        if per == 1:
+            pred[:, col:col + nbins] = phi[:, :, 0]
+        else:
+            xs = lay.x[start:stop].reshape(nbins, per)
+            fills = values["fill"][rows]
+            if np.all(fills == fills[0]):  # fill fixed: one weight for every set
+                wt = (wgl * bed_weight(xs, fills[0]))[None]
             else:
-                wt = wgl * bed_weight(xs, values["fill"][j])
-                pred[i, col:col + nbins] = np.sum(wt * phi, axis=1) / np.sum(wt, axis=1)
-            valid[i, col:col + nbins] = np.all(ok_nodes, axis=1)
-            col += nbins
+                wt = np.stack([wgl * bed_weight(xs, f) for f in fills])
+            pred[:, col:col + nbins] = np.sum(wt * phi, axis=2) / np.sum(wt, axis=2)
+        col += nbins
     ok = np.all(status >= 0, axis=1) & np.all(np.isfinite(pred), axis=1)
     message = []
     for i in range(k):
@@ -200,4 +208,4 @@ def predict_many(scene: Scene, data: FitData, param_sets: Sequence[Mapping[str, 
             s = int(np.max(status[i]))
             message.append("the model has no value at some data point" +
                            (f" (status {s}: {_core.status_message(s)})" if s > 0 else ""))
-    return Prediction(pred, ok, message, valid, n)
+    return Prediction(pred, ok, message, n)

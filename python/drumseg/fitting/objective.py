@@ -121,7 +121,6 @@ class Problem:
         good = [s for s in sets if s is not None]
         m = self.data.size
         values = np.full((len(sets), m), np.nan)
-        valid = np.zeros((len(sets), m), dtype=bool)
         oks = np.zeros(len(sets), dtype=bool)
         msgs = ["a parameter left its range"] * len(sets)
         if good:
@@ -129,18 +128,18 @@ class Problem:
             self.nfev += p.nfev
             self.ncalls += 1
             idx = [i for i, s in enumerate(sets) if s is not None]
-            values[idx], valid[idx], oks[idx] = p.values, p.valid, p.ok
+            values[idx], oks[idx] = p.values, p.ok
             for j, i in enumerate(idx):
                 msgs[i] = p.message[j]
-        return Prediction(values, oks, msgs, valid, 0)
+        return Prediction(values, oks, msgs, 0)
 
-    def _store(self, z, r, ok, msg, pred, valid):
-        self._cache[np.asarray(z, dtype=np.float64).tobytes()] = (r, ok, msg, pred, valid)
+    def _store(self, z, r, ok, msg, pred):
+        self._cache[np.asarray(z, dtype=np.float64).tobytes()] = (r, ok, msg, pred)
         while len(self._cache) > 64:
             self._cache.popitem(last=False)
 
-    def evaluate(self, z) -> Tuple[np.ndarray, bool, str, np.ndarray, np.ndarray]:
-        """(normalised residuals, ok, message, model values, valid) at z (cached)."""
+    def evaluate(self, z) -> Tuple[np.ndarray, bool, str, np.ndarray]:
+        """(normalised residuals, ok, message, model values) at z (cached)."""
         key = np.asarray(z, dtype=np.float64).tobytes()
         if key not in self._cache:
             p = self.predict([z])
@@ -150,7 +149,7 @@ class Problem:
     def _keep(self, z, p: Prediction, i: int) -> None:
         pred = p.values[i]
         r = (pred - self.y) / self.err if p.ok[i] else np.full(self.y.size, FAILED_RESIDUAL)
-        self._store(z, r, bool(p.ok[i]), p.message[i], pred, p.valid[i])
+        self._store(z, r, bool(p.ok[i]), p.message[i], pred)
 
     def residuals(self, z) -> np.ndarray:
         """For the optimiser: the residuals, or FAILED_RESIDUAL everywhere where the model fails."""

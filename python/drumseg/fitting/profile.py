@@ -51,7 +51,7 @@ def profile_chi2(res, name: str, v: float, z_start=None) -> Tuple[float, np.ndar
 
 def profile_interval(res, name: str, cl: float = 0.68) -> Tuple[float, float]:
     from scipy.optimize import brentq
-    from scipy.stats import chi2 as chi2_dist
+    from scipy.special import chdtri  # the chi^2 quantile without importing scipy.stats
 
     if res.problem is None:
         raise ValueError("this FitResult has no problem attached (it was not made by fit)")
@@ -64,7 +64,7 @@ def profile_interval(res, name: str, cl: float = 0.68) -> Tuple[float, float]:
     pr = res.problem
     i = pr.free.index(name)
     kind = pr.kinds[i]
-    q = float(chi2_dist.ppf(cl, 1))
+    q = float(chdtri(1, 1.0 - cl))
     zbest = float(pr.z(res.values)[i])
     # standard error in z (delta method inverted); a coarse step when it is not finite
     slope = float(dv_dz(kind, res.values[name]))
