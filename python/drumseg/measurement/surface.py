@@ -59,9 +59,8 @@ def chord_geometry(d: float, drum_radius: float) -> dict:
 
 
 def _theil_sen(s: np.ndarray, top: np.ndarray):
-    from ..cli.common import need
+    from scipy import stats  # a base dependency (pyproject)
 
-    stats = need("scipy.stats", "measure", "drumseg.measure")
     res = stats.theilslopes(top, s)
     return float(res[0]), float(res[1])
 
