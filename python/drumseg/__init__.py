@@ -13,9 +13,12 @@ from . import _core, registry
 from .scenes import Drum, Flow, Mixture
 from .solution import Solution, default_x, solve
 from .files import save
+from .fitting import FitResult, compare, fit
+from .measurement import Snapshots, measure, read_csv, read_lammps, read_vtu
 from .sweeps import MapInterrupted, sweep
 
 __version__ = _core.__version__
 
 __all__ = ["Mixture", "Drum", "Flow", "Solution", "solve", "sweep", "save", "MapInterrupted", "default_x",
+           "measure", "read_lammps", "read_csv", "read_vtu", "Snapshots", "fit", "FitResult", "compare",
            "registry", "__version__", "_core"]
