@@ -220,3 +220,17 @@ def test_plot_profile_uses_no_pyplot(tmp_path):
     fig.savefig(tmp_path / "p.png")
     assert (tmp_path / "p.png").stat().st_size > 1000
     assert had_pyplot or "matplotlib.pyplot" not in sys.modules
+
+
+def test_theil_sen_is_scipys_estimate():
+    from scipy import stats
+
+    from drumseg.measurement.surface import theil_sen
+
+    rng = np.random.default_rng(0)
+    for n in (3, 10, 41):
+        s = np.sort(rng.uniform(-20, 20, n))
+        top = 0.4 * s + 1.0 + rng.standard_normal(n)
+        top[: n // 5] += 8.0  # outliers (saltating grains)
+        ref = stats.theilslopes(top, s)
+        assert theil_sen(s, top) == pytest.approx((ref[0], ref[1]), rel=1e-12, abs=1e-12)

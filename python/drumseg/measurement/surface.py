@@ -58,11 +58,16 @@ def chord_geometry(d: float, drum_radius: float) -> dict:
     return {"fill": fill, "beta": beta, "L": drum_radius * math.sin(beta)}
 
 
-def _theil_sen(s: np.ndarray, top: np.ndarray):
-    from scipy import stats  # a base dependency (pyproject)
-
-    res = stats.theilslopes(top, s)
-    return float(res[0]), float(res[1])
+def theil_sen(s: np.ndarray, top: np.ndarray):
+    """Theil-Sen line: slope = median of the pairwise slopes, intercept = median(top) - slope
+    median(s) - the estimate of ``scipy.stats.theilslopes`` (method "separate"), without its
+    confidence interval, whose per-call overhead (about 3 ms) dominated a 300-snapshot
+    measurement; tests/python/test_measure.py checks the two agree."""
+    i, j = np.triu_indices(s.size, k=1)
+    ds_ = s[j] - s[i]
+    ok = ds_ != 0
+    slope = float(np.median((top[j] - top[i])[ok] / ds_[ok]))
+    return slope, float(np.median(top) - slope * np.median(s))
 
 
 def _bin_tops(s, top, lo, hi, width):
@@ -124,7 +129,7 @@ def fit_surface(h, u, radius, drum_radius: float, *, span: float = 0.6, bin_widt
         if n < 3:
             raise ValueError(f"too few surface points ({n}) to fit the free surface: is the drum empty, or "
                              f"the surface bin width ({width:.3g}) too large?")
-        slope, intercept = _theil_sen(ss, tt)
+        slope, intercept = theil_sen(ss, tt)
         # the new line in the current frame: height = intercept + slope s
         dtheta = math.atan(slope)
         # signed distance of the line n = c + slope*s from the centre: c cos(dtheta), above positive
