@@ -41,7 +41,7 @@ import tracemalloc
 import numpy as np
 
 import drumseg
-from drumseg.sweep import sweep
+from drumseg import sweep
 
 OUTPUTS = ("index", "phi_core", "phi_wall")
 RTOL = 1e-8

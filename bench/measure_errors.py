@@ -1,9 +1,13 @@
 """Largest errors of drumseg against independent references (mpmath pred8, scipy DOP853,
 quadrature of the loading condition, the first-order size solution, the y-quadrature of the
-percolation map, the tests' own general closure, mpmath pred4, every stepper against pred8).
+percolation map, the general closure of drumseg.references, mpmath pred4, every stepper against pred8).
 Run: python3 bench/measure_errors.py (about 5 s)."""
 import numpy as np, mpmath as mp, drumseg
 from scipy.integrate import solve_ivp, quad
+from drumseg.references.closure import GeneralClosure
+from drumseg.references.geometry import fill_geometry
+from drumseg.references.percolation import perc_reference
+from drumseg.references.pred8 import mp_surface_u, np_pred8_u_t
 mp.mp.dps = 40
 rng = np.random.default_rng(1)
 # 1. surface vs pred8 in mpmath
@@ -13,11 +17,7 @@ for _ in range(60):
     x = np.array([rng.uniform(-1, 1), 1 - 1e-12, -1 + 1e-12, rng.uniform(0, 1)])
     sol = drumseg.solve(drumseg.Mixture.surface(s), Phi, x=x)
     for xi, ui in zip(x, sol.u_alpha):
-        lnC = mp.log(Phi) - s * mp.log(1 - mp.mpf(Phi)); t = -mp.log((1 - abs(mp.mpf(xi))) * (1 + abs(mp.mpf(xi))))
-        T = lnC - (s - 1) * t
-        f = lambda y: -mp.log(1 + mp.exp(-y)) + s * mp.log(1 + mp.exp(y)) - T
-        y = mp.findroot(f, mp.log(Phi / (1 - Phi)))
-        worst = max(worst, abs(float(1 / (1 + mp.exp(-y))) - ui))
+        worst = max(worst, abs(float(mp_surface_u(s, Phi, xi)[0]) - ui))
 print("surface u vs mpmath pred8, max abs error:", worst)
 # 2. percolation vs scipy DOP853
 worst = 0.0
@@ -33,13 +33,10 @@ print("percolation u vs scipy DOP853 (rtol 1e-13), max abs error at rtol 1e-8:",
 worst = 0.0
 for f in (0.05, 0.3, 0.7, 0.95):
     sol = drumseg.solve(drumseg.Mixture.surface(3.0), 0.4, drum=drumseg.Drum(f), rtol=1e-10)
-    beta = float(mp.findroot(lambda b: (b - mp.sin(b) * mp.cos(b)) / mp.pi - f, 1.5)); c = np.cos(beta) / np.sin(beta)
-    u0 = sol.u0; s = 3.0; lnC = np.log(u0) - s * np.log1p(-u0)
-    from scipy.optimize import brentq
+    c = fill_geometry(f)[1]  # cot(beta)
+    u0 = sol.u0; s = 3.0
     def phi_x(x):
-        T = lnC + (s - 1) * np.log1p(-x * x)
-        y = brentq(lambda y: -np.log1p(np.exp(-y)) + s * np.logaddexp(0, y) - T, -800, 800, xtol=1e-14)
-        u = 1 / (1 + np.exp(-y)); return s * u / (1 + (s - 1) * u)
+        u = np_pred8_u_t(s, u0, -np.log1p(-x * x)); return s * u / (1 + (s - 1) * u)
     w = lambda x: x * np.arctan2(x, c)
     num = quad(lambda x: phi_x(x) * w(x), 0, 1, epsabs=1e-14, epsrel=1e-13, limit=200)[0]
     den = quad(w, 0, 1, epsabs=1e-14, epsrel=1e-13)[0]
@@ -58,9 +55,6 @@ for th in (0.02, 0.01, 0.005):
     errs.append(np.max(np.abs(sol.u_alpha - first_order(th, 0.3, x))))
 print("size: error vs first order at theta = 0.02, 0.01, 0.005:", errs, "ratios", errs[0] / errs[1], errs[1] / errs[2])
 # 5. the map path for percolation (the variance table of sweep()) vs the SciPy y-quadrature
-import os, sys
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests", "python"))
-from test_extremes import perc_reference  # noqa: E402  (the tests' independent reference)
 P = [0.05, 0.3, 2.0, 10.0, 50.0, 300.0, 700.0]
 F = [0.002, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.98, 0.999]
 ds = drumseg.sweep("percolation", p=P, Phi=F, outputs=("index", "nfev"), rtol=1e-8, progress=False)
@@ -72,9 +66,8 @@ for i, p in enumerate(P):
         served += int(ds.nfev.values[i, j] < 200)
 print(f"percolation map (variance table, rtol 1e-8) vs y-quadrature: max relative index error {worst:.2e}, "
       f"{served} of {len(P) * len(F)} points served by the table")
-# 6. general closure: residuals of (B) final3 and (A) final4 at the returned profile (the tests'
-#    own GeneralClosure: a bracketed brentq root of E, no root selection), scaled by their terms
-from conftest import GeneralClosure  # noqa: E402
+# 6. general closure: residuals of (B) final3 and (A) final4 at the returned profile
+#    (drumseg.references' GeneralClosure: a bracketed brentq root of E, no root selection), scaled by their terms
 worst = 0.0
 for kw in (dict(gamma_a=((1.2, 0.7), (0.9, 1.5)), gamma_c=(1.3, 0.8), p=0.5, a=1.7),
            dict(gamma_a=((0.8, 1.3), (1.1, 0.6)), gamma_c=(0.9, 1.4), p=-1.0, a=0.8),
@@ -103,13 +96,7 @@ print("velocity pred4 vs mpmath (lam 0 ... 1e3), max relative error:", worst)
 # 8. every ODE stepper against pred8 (mpmath, as in 1.) at its own tolerance: worst error / rtol
 s, Phi = 10.0, 0.3
 xs = np.array([0.05, 0.3, 0.6, 0.9, 0.99, 0.9999, -0.6])
-lnC = mp.log(Phi) - s * mp.log(1 - mp.mpf(Phi))
-ref = []
-for xi in xs:
-    T = lnC - (s - 1) * (-mp.log((1 - abs(mp.mpf(xi))) * (1 + abs(mp.mpf(xi)))))
-    y = mp.findroot(lambda y: -mp.log(1 + mp.exp(-y)) + s * mp.log(1 + mp.exp(y)) - T, mp.log(Phi / (1 - Phi)))
-    ref.append(float(1 / (1 + mp.exp(-y))))
-ref = np.array(ref)
+ref = np.array([float(mp_surface_u(s, Phi, xi)[0]) for xi in xs])
 for method in ("rk8pd", "rkck", "rkf45", "rk4imp", "msbdf"):
     worst = max(np.max(np.abs(drumseg.solve(drumseg.Mixture.surface(s), Phi, x=xs, rtol=rt, method=method).u_alpha
                               - ref)) / rt for rt in (1e-6, 1e-8, 1e-10))

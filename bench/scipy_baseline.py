@@ -13,16 +13,16 @@ from __future__ import annotations
 import argparse
 import time
 
-from drumseg.benchmark import ALL_SCENES, reference, scipy_baseline_solve, time_drumseg
+from drumseg.benchmark import ALL_CASES, reference, scipy_baseline_solve, time_drumseg
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--scene", default="surface", choices=list(ALL_SCENES))
+    ap.add_argument("--scene", default="surface", choices=list(ALL_CASES))
     ap.add_argument("--rtol", type=float, default=1e-8)
     ap.add_argument("--method", default="RK45", help="solve_ivp method (RK45, DOP853, LSODA, Radau, ...)")
     a = ap.parse_args()
-    sc = ALL_SCENES[a.scene]
+    sc = ALL_CASES[a.scene]
     ref = reference(sc)
     scipy_baseline_solve(sc.coefficients, sc.Phi, sc.fill, rtol=1e-4, method=a.method)  # warm-up (imports)
     t0 = time.perf_counter()

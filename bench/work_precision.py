@@ -23,7 +23,7 @@ def main() -> int:
     ap.add_argument("--json", default=os.path.join(tempfile.gettempdir(), "drumseg_work_precision.json"),
                     help="records file (written by a run, read by --replot)")
     ap.add_argument("--plots", default=os.path.join(here, "plots"))
-    ap.add_argument("--scenes", nargs="+", choices=list(benchmark.ALL_SCENES))
+    ap.add_argument("--scenes", nargs="+", choices=list(benchmark.ALL_CASES))
     ap.add_argument("--replot", action="store_true", help="only redraw the plots (and README tables) from --json")
     ap.add_argument("--readme", default=os.path.join(here, "README_wp.md"),
                     help="refresh the generated tables of this markdown file (between its markers); '' to skip")

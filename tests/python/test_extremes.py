@@ -43,6 +43,12 @@ from scipy.special import expit
 
 import drumseg
 from drumseg import Drum, Flow, Mixture, _core, solve
+from drumseg.references.geometry import fill_geometry, mp_geometry
+from drumseg.references.percolation import perc_dtdy as _perc_dtdy
+from drumseg.references.percolation import perc_reference
+from drumseg.references.pred8 import mp_pred8_logit, mp_surface_u
+from drumseg.references.pred8 import mp_sigmoid as _mp_sigmoid
+from drumseg.references.pred8 import mp_softplus as _mp_softplus
 
 EPS = np.finfo(float).eps
 ONE_ULP_BELOW_1 = float(np.nextafter(1.0, 0.0))  # 1 - 2^-53
@@ -67,49 +73,9 @@ decade6 = st.floats(-3.0, 3.0, allow_nan=False).map(lambda e: float(10.0**e))
 
 
 # ------------------------------------------------------------------ pred8 reference (mpmath)
-def _mp_softplus(y):
-    return mp.log1p(mp.exp(y)) if y < 0 else y + mp.log1p(mp.exp(-y))
-
-
-def _mp_sigmoid(y):
-    return 1 / (1 + mp.exp(-y))
-
-
-def _mp_solve_G(s, T):
-    """y with G(y) = y + (s-1) softplus(y) = T; G is increasing with G' in [min(1,s), max(1,s)]."""
-    def G(y):
-        return y + (s - 1) * _mp_softplus(y) - T
-
-    lo = min(T, T / s) - 2
-    hi = max(T, T / s) + 2
-    while G(lo) > 0:
-        lo -= 2 * (hi - lo)
-    while G(hi) < 0:
-        hi += 2 * (hi - lo)
-    y = (lo + hi) / 2
-    tol = mp.mpf(10) ** (-(mp.mp.dps - 5)) * (1 + abs(y))
-    for _ in range(500):
-        g = G(y)
-        if g > 0:
-            hi = y
-        else:
-            lo = y
-        yn = y - g / (1 + (s - 1) * _mp_sigmoid(y))
-        if not lo < yn < hi:
-            yn = (lo + hi) / 2
-        if abs(yn - y) < tol or hi - lo < tol:
-            return yn
-        y = yn
-    raise RuntimeError("pred8 reference did not converge")
-
-
 def ref_surface_u(s, Phi, x, u0=None):
     """u_alpha of the surface scene at x (pred8 in log form), C1 from u(0) = u0 (= Phi at fill 1/2)."""
-    with mp.workdps(40):
-        s_, X = mp.mpf(s), abs(mp.mpf(x))
-        U0 = mp.mpf(Phi if u0 is None else u0)
-        T = mp.log(U0) - s_ * mp.log1p(-U0) + (s_ - 1) * mp.log((1 - X) * (1 + X))
-        return _mp_sigmoid(_mp_solve_G(s_, T))
+    return mp_surface_u(s, Phi, x, u0)[0]
 
 
 def np_surface_u(s, Phi, x):
@@ -151,7 +117,7 @@ def _surface_y_integral(s, Phi, u0, h, tmax=80, method="gauss-legendre"):
         phi = _mp_sigmoid(y + lns)  # s u / (1 + (s-1) u)
         return h(phi, t) * abs((1 + (s_ - 1) * _mp_sigmoid(y)) / (s_ - 1))
 
-    ys = [_mp_solve_G(s_, G0 - tk * (s_ - 1)) for tk in (0.5, 2, 8, 32, tmax)]
+    ys = [mp_pred8_logit(s_, G0, tk) for tk in (0.5, 2, 8, 32, tmax)]
     y_end = ys[-1]
     lo, hi = min(y0, y_end), max(y0, y_end)
     pts = {y0, *ys}
@@ -178,19 +144,9 @@ def ref_surface_index(s, Phi):
 
 
 def _mp_fill_geometry(f):
-    f = mp.mpf(f)
-    lo, hi = mp.mpf(0), mp.pi
-    for _ in range(mp.mp.prec + 10):
-        mid = (lo + hi) / 2
-        if mid - mp.sin(mid) * mp.cos(mid) > mp.pi * f:
-            hi = mid
-        else:
-            lo = mid
-    beta = (lo + hi) / 2
-    c = mp.cos(beta) / mp.sin(beta)
-    # circulating area / 2 = int_0^1 x atan2(x, c) dx   (W = arccos(c / sqrt(x^2 + c^2)))
-    half_circ = (1 + c * c) / 2 * mp.atan2(1, c) - c / 2 - (mp.pi * c * c / 2 if c < 0 else 0)
-    return c, half_circ
+    """cot(beta) and circulating area / 2 (units L^2) of a drum filled to f."""
+    g = mp_geometry(f)
+    return g["cot_beta"], g["area_circ"] / 2
 
 
 def ref_surface_loading_residual(s, Phi, fill, u0):
@@ -208,63 +164,10 @@ def ref_surface_loading_residual(s, Phi, fill, u0):
 
 
 # ------------------------------------------------------------------ percolation reference (scipy)
-def _perc_dtdy(y, p):
-    """dt/dy along du/dt = u - phi(u), phi = u m / (u m + 1 - u), m = e^{pu}, y = logit(u):
-    dt/dy = (u m + 1 - u) / (1 - m), with 1 - u = expit(-y) kept to full relative precision."""
-    u, v = float(expit(y)), float(expit(-y))
-    pu = p * u
-    if pu > 700:  # divide by m
-        im = math.exp(-pu)
-        return (u + v * im) / (im - 1.0)
-    return (u * math.exp(pu) + v) / (-math.expm1(pu))
-
-
-def _perc_phi(y, p):
-    return float(expit(y + p * expit(y)))  # logit(phi) = logit(u) + p u
-
-
-def perc_reference(p, Phi, t_eval, tmax=60.0):
-    """(u at t_eval, index) of the percolation scene at fill 1/2, as quadratures in y."""
-    y0 = math.log(Phi) - math.log1p(-Phi)
-    sgn = -1.0 if p > 0 else 1.0  # y decreases for p > 0 (u -> 0), increases for p < 0 (u -> 1)
-
-    def rhs(z, w):  # z = sgn * y; w = (t, I)
-        y = sgn * z
-        g = sgn * _perc_dtdy(y, p)
-        return [g, (_perc_phi(y, p) - Phi) ** 2 * math.exp(-w[0]) * g]
-
-    def reach(z, w):
-        return w[0] - tmax
-
-    reach.terminal = True
-    z0 = sgn * y0
-    z1 = z0 + 200.0 if p > 0 else max(y0, 0.0) + abs(p) + 45.0  # p < 0: phi = 1 to double precision past z1
-    sol = solve_ivp(rhs, (z0, z1), [0.0, 0.0], method="DOP853", rtol=1e-12, atol=[1e-13, 1e-20 * Phi * (1 - Phi)],
-                    events=reach,
-                    dense_output=True)
-    assert sol.status >= 0, sol.message
-    z_end, t_end, I_end = sol.t[-1], sol.y[0, -1], sol.y[1, -1]
-    phi_end = _perc_phi(sgn * z_end, p)
-    index = math.sqrt((I_end + (phi_end - Phi) ** 2 * math.exp(-t_end)) / (Phi * (1 - Phi)))
-    u = []
-    for t in np.atleast_1d(t_eval):
-        if t <= 0:
-            u.append(Phi)
-        elif t >= t_end:
-            u.append(float(expit(sgn * z_end)))
-        else:
-            z = brentq(lambda zz: sol.sol(zz)[0] - t, z0, z_end, xtol=1e-14, rtol=4 * EPS)
-            u.append(float(expit(sgn * z)))
-    return np.array(u), index
-
-
 def _fill_geometry(f):
     """cot(beta), circulating area / 2 and bed area (units L^2) of a drum filled to f, in float64."""
-    beta = brentq(lambda b: b - math.sin(b) * math.cos(b) - math.pi * f, 0.0, math.pi, xtol=1e-16, rtol=4 * EPS)
-    c = math.cos(beta) / math.sin(beta)
-    half_circ = (1 + c * c) / 2 * math.atan2(1, c) - c / 2 - (math.pi * c * c / 2 if c < 0 else 0.0)
-    area_bed = (beta - math.sin(beta) * math.cos(beta)) / math.sin(beta) ** 2
-    return c, half_circ, area_bed
+    _, c, area_bed, area_circ = fill_geometry(f)
+    return c, area_circ / 2, area_bed
 
 
 def _perc_beta_moments(p, Phi, y0, c, tmax=60.0):

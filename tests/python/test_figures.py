@@ -1,7 +1,7 @@
 """The reproduced figures: files written, and the data drawn is what it claims to be.
 
 Model curves are compared with ``drumseg.solve`` at the drawn x (and the surface scene
-with the independent pred8 reference of conftest); the "as printed" curves with the
+with the independent pred8 reference of drumseg.references.pred8); the "as printed" curves with the
 paper's printed formulas written out again here (pert6, pert11) or integrated with
 scipy (perc3); the first-order curves with a scipy quadrature of MODEL.md section 5;
 the drum picture's colours with phi_alpha on the streamline of each ring.
@@ -18,7 +18,7 @@ from scipy.integrate import quad, solve_ivp
 
 import drumseg
 from drumseg import cross_section, figures, plot, printed
-from conftest import np_pred8_u
+from drumseg.references.pred8 import np_pred8_u
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 

@@ -17,7 +17,9 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 import drumseg
-from conftest import mp_geometry, mp_surface_bed_integrals, mp_weight, perc_phi_scalar
+from drumseg.references.geometry import mp_geometry, mp_weight
+from drumseg.references.percolation import perc_phi_scalar
+from drumseg.references.pred8 import mp_surface_bed_integrals
 
 FILLS = [0.05, 0.3, 0.7, 0.95]
 

@@ -5,7 +5,7 @@ Checks, at the profile drumseg returns:
   (A)  Gamma_a phi_b - Gamma_b phi_a = 0,   (final4 / final3)
        Gamma_i/(vR) = a [F phi_i S_i - (1-F) c_i m_i u_i],
 and compares the profile with an independent scipy integration of pred7 (du/dt = u - phi in
-t = -ln(1-x^2)) whose closure is a bracketed brentq root of E(phi) (conftest.GeneralClosure),
+t = -ln(1-x^2)) whose closure is a bracketed brentq root of E(phi) (drumseg.references.closure.GeneralClosure),
 with no root-selection logic: for q > -a min(S_a, S_b) and 0 < u < 1, E(0) < 0 < E(1) and E
 is (at most) quadratic, so the root in (0, 1) is unique. In particular on the whole
 deposition half (q > 0) the closure always has exactly one root in [0, 1].
@@ -18,7 +18,8 @@ import pytest
 
 import drumseg
 from drumseg import _core
-from conftest import GeneralClosure, np_t_of_x
+from drumseg.references.closure import GeneralClosure
+from drumseg.references.coordinates import np_t_of_x
 
 MIXTURES = {
     "A": dict(gamma_a=((1.2, 0.7), (0.9, 1.5)), gamma_c=(1.3, 0.8), p=0.5, a=1.7),

@@ -2,7 +2,7 @@
 
 Closure: phi = u e^{pu} / (u e^{pu} + 1 - u) (m_alpha = e^{p u}); species balance pred7 in
 t = -ln(1 - x^2): du/dt = u - phi(u), u(0) = Phi at half fill. Reference: scipy solve_ivp
-(DOP853, rtol 1e-13, atol 1e-16) of that ODE, written independently (conftest.perc_profile),
+(DOP853, rtol 1e-13, atol 1e-16) of that ODE, written independently (drumseg.references.percolation.perc_profile),
 checked once against Radau below.
 """
 
@@ -13,7 +13,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import drumseg
-from conftest import np_t_of_x, perc_phi, perc_phi_scalar, perc_profile
+from drumseg.references.coordinates import np_t_of_x
+from drumseg.references.percolation import perc_phi, perc_phi_scalar, perc_profile
 
 XS = np.array([-0.999999, -0.9, -0.5, -0.1, 0.0, 0.1, 0.5, 0.9, 0.999999, 1 - 1e-12])
 CASES = [(3.0, 0.3), (8.0, 0.6), (-4.0, 0.5), (20.0, 0.2), (0.5, 0.9)]

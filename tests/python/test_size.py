@@ -21,7 +21,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import drumseg
-from conftest import np_t_of_x
+from drumseg.references.coordinates import np_t_of_x
 
 
 def u_first_order(g_a, g_c, a, Phi, xs):

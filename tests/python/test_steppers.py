@@ -2,7 +2,7 @@
 tolerance against the pred8 closed form of the surface scene.
 
 References: pred8 in mpmath (40 digits) for the profile and the half-fill index (quad); at
-fill 0.3 a scipy shooting on the float64 pred8 closed form (conftest.surface_shooting_reference,
+fill 0.3 a scipy shooting on the float64 pred8 closed form (drumseg.references.pred8.surface_shooting_reference,
 cross-checked against the mpmath loading integral below). Contract tested: errors of the
 profile and of the metrics <= 100 * rtol, and success, at rtol = 1e-6 and 1e-9.
 """
@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 import drumseg
-from conftest import mp_index_half_fill, mp_surface_bed_integrals, mp_surface_u, surface_shooting_reference
+from drumseg.references.pred8 import (mp_index_half_fill, mp_surface_bed_integrals, mp_surface_u,
+                                      surface_shooting_reference)
 
 METHODS = ["rk8pd", "rkck", "rkf45", "rk4imp", "msbdf", "ode-rk8pd"]
 XS = np.array([-1 + 1e-12, -0.99, -0.7, -0.2, 0.0, 0.1, 0.5, 0.9, 0.999, 1 - 1e-9])

@@ -2,7 +2,7 @@
 
 pred8:  phi = s u / (1 + (s-1) u)   and   u / (1-u)^s = C1 (1 - x^2)^(s-1),
 C1 = Phi / (1-Phi)^s at half fill (u0 = Phi, MODEL.md section 4). The reference solves the
-second relation at 40 digits in logit space (conftest.mp_pred8_logit), for the exact binary
+second relation at 40 digits in logit space (drumseg.references.pred8.mp_pred8_logit), for the exact binary
 value of each x, so points within 1e-12 of +-1 are resolved.
 """
 
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import drumseg
-from conftest import mp_index_half_fill, mp_surface_u
+from drumseg.references.pred8 import mp_index_half_fill, mp_surface_u
 
 
 def _random_cases(n=60, seed=20240611):

@@ -16,7 +16,8 @@ import pytest
 from scipy.integrate import quad, solve_ivp
 
 import drumseg
-from conftest import np_pred8_u, perc_phi_scalar
+from drumseg.references.percolation import perc_phi_scalar
+from drumseg.references.pred8 import np_pred8_u
 
 X_POINTS = np.array([-1 + 1e-15, -1 + 1e-12, -0.999, -0.5, 0.0, 0.3, 0.9, 1 - 1e-12])
 
