@@ -86,10 +86,13 @@ def _start_points(problem: Problem, z0: Dict[str, float], grid_names: Sequence[s
 
 
 def minimise(problem: Problem, z0: np.ndarray, max_nfev: int):
-    """scipy's least_squares (trf) on the problem from z0, with the batched Jacobian."""
+    """scipy's least_squares (trf) on the problem from z0, with the batched Jacobian.
+
+    ``x_scale=1``: z is already a natural scale (log, logit, artanh); scaling by the Jacobian's
+    columns would send a parameter the data do not constrain (a zero column) on huge steps."""
     from scipy.optimize import least_squares
 
-    return least_squares(problem.residuals, z0, jac=problem.jacobian, method="trf", x_scale="jac",
+    return least_squares(problem.residuals, z0, jac=problem.jacobian, method="trf", x_scale=1.0,
                          max_nfev=max_nfev)
 
 
@@ -116,10 +119,11 @@ def result_at(problem: Problem, z: np.ndarray, status: int, opt_message: str, co
     if J is None:
         J = problem.jacobian(z)
     jac_failed = list(getattr(problem, "jac_failed", []))
+    one_sided = list(getattr(problem, "jac_one_sided", []))
     cov_z, full_rank = _covariance(J)
     vals = problem.values(z)
     d = np.array([float(dv_dz(k, vals[n])) for n, k in zip(problem.free, problem.kinds)])
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", over="ignore"):
         cov = cov_z * np.outer(d, d)
         err = np.sqrt(np.diag(cov))
         corr = cov / np.outer(err, err)
@@ -137,6 +141,9 @@ def result_at(problem: Problem, z: np.ndarray, status: int, opt_message: str, co
                      "errors are inf; fix or drop a parameter)")
     if jac_failed:
         notes.append(f"no derivative in {', '.join(jac_failed)} (the model fails on both sides)")
+    if one_sided:
+        notes.append(f"the best fit lies within a step in {', '.join(one_sided)} of where the model fails "
+                     "(the edge of the scene's domain: the data push the scene as far as it goes)")
     if ok and not np.all(valid):
         notes.append(f"{int(np.sum(~valid))} of {m} observations lie outside the closure's validity band "
                      "0 < F < 1 at the best fit (MODEL.md section 2)")

@@ -158,8 +158,9 @@ class Problem:
     def jacobian(self, z) -> np.ndarray:
         """Central differences of the residuals in every free z, all 2 n points in one core call.
 
-        Where one side fails the other side's one-sided difference is used; where both fail
-        the column is zero and :attr:`jac_failed` names the parameter.
+        Where one side fails the other side's one-sided difference is used
+        (:attr:`jac_one_sided` names the parameter: z lies within a step of the model's domain
+        edge); where both fail the column is zero and :attr:`jac_failed` names it.
         """
         z = np.asarray(z, dtype=np.float64)
         n = z.size
@@ -173,9 +174,11 @@ class Problem:
         p = self.predict(pts)
         base = self.evaluate(z)
         J = np.zeros((self.y.size, n))
-        self.jac_failed = []
+        self.jac_failed, self.jac_one_sided = [], []
         for i in range(n):
             up, dn = p.ok[2 * i], p.ok[2 * i + 1]
+            if up != dn:
+                self.jac_one_sided.append(self.free[i])
             vu, vd = p.values[2 * i] / self.err, p.values[2 * i + 1] / self.err
             if up and dn:
                 J[:, i] = (vu - vd) / (2 * h[i])
