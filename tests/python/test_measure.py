@@ -234,3 +234,14 @@ def test_theil_sen_is_scipys_estimate():
         top[: n // 5] += 8.0  # outliers (saltating grains)
         ref = stats.theilslopes(top, s)
         assert theil_sen(s, top) == pytest.approx((ref[0], ref[1]), rel=1e-12, abs=1e-12)
+
+
+def test_three_d_axis_names_are_a_relabelling():
+    """The same 3-D drum with its axis along x (plane y, z) gives the same profile as along z."""
+    snaps = sample_drum(linear, dimension=3, n_grains=3000, n_snapshots=3, fraction="volume", seed=14)
+    along_x = Snapshots([type(f).checked(f.timestep, type=f.type, x=f.z, y=f.x, z=f.y, radius=f.radius,
+                                         vx=f.vz, vy=f.vx, vz=f.vy) for f in snaps])
+    a = measure(snaps, R, fraction="volume", blocks=3)
+    b = measure(along_x, R, fraction="volume", axis="x", blocks=3)
+    np.testing.assert_allclose(b.phi_alpha.values, a.phi_alpha.values, atol=1e-12)
+    assert b.attrs["axis"] == "x" and b.attrs["surface_angle"] == pytest.approx(a.attrs["surface_angle"])

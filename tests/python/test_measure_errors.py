@@ -144,3 +144,9 @@ def test_empty_slab():
     three = sample_drum(lambda x: 0.5 + 0 * np.asarray(x), n_grains=1500, n_snapshots=2, dimension=3, seed=2)
     with pytest.raises(ValueError, match="no grains in the slab"):
         measure(three, R, slab=(50.0, 60.0))
+
+
+def test_drum_at_rest_in_the_steady_window(snaps):
+    rest = _with(snaps, vx=lambda f: np.zeros(len(f)), vy=lambda f: np.zeros(len(f)))
+    with pytest.raises(ValueError, match="do not turn"):
+        measure(rest, R)

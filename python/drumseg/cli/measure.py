@@ -10,12 +10,16 @@ from .common import add_verb
 __all__ = ["register", "run"]
 
 
-def _centre(text: str):
+def _pair(text: str, option: str = "--centre", names: str = "X,Y"):
     try:
         a, b = (float(v) for v in text.split(","))
     except ValueError:
-        raise ValueError(f"--centre must be X,Y (two numbers), got {text!r}") from None
+        raise ValueError(f"{option} must be {names} (two numbers), got {text!r}") from None
     return (a, b)
+
+
+def _centre(text: str):
+    return _pair(text)
 
 
 def _bins(text: str):
@@ -79,7 +83,7 @@ def run(args) -> int:
 
     slab = None
     if args.slab is not None:
-        slab = _centre(args.slab.replace(";", ","))
+        slab = _pair(args.slab, "--slab", "LO,HI")
     snaps = _reader(args.format, args.files)(args.files, progress=args.progress)
     ds = measurement.measure(snaps, args.drum_radius, centre=args.centre, rotation=args.rotation,
                              steady_from=args.steady_from, fraction=args.fraction, alpha=args.alpha,

@@ -270,6 +270,9 @@ def measure(snapshots, drum_radius: float, centre: Tuple[float, float] = (0.0, 0
         if omega is None:
             omega_used = estimate_omega([frames[k].h for k in st], [frames[k].u for k in st],
                                         [frames[k].vh for k in st], [frames[k].vu for k in st], R)
+            if omega_used == 0:
+                raise ValueError("the grains near the wall do not turn (median angular velocity 0): "
+                                 "the drum is at rest in the steady window; check steady_from")
             if not omega_used > 0:
                 raise ValueError(f"rotation={rotation!r} but the grains near the wall turn the other way "
                                  f"(median angular velocity {omega_used:.4g}): check rotation")
