@@ -1,8 +1,8 @@
 """One work-precision run: every (case, method, rtol), its error, time and nfev, and the
 baseline's, measured side by side; the records returned and written as JSON.
 
-What ``auto`` chooses is asked of the core (``drumseg.solve(...).method`` at the case's point):
-the benchmark never re-implements the rule.
+What ``auto`` chooses is asked of the core (``_core.choose_method`` at the case's point): the
+benchmark never re-implements the rule.
 """
 
 from __future__ import annotations
@@ -17,7 +17,6 @@ from typing import Iterable, List, Optional, Sequence
 import numpy as np
 
 from .. import _core
-from ..solution import solve
 from .cases import ALL_CASES, BASELINES_FULL, BASELINES_QUICK, CASES, RTOLS_FULL, RTOLS_QUICK, STIFF_CASES, \
     TARGET_ERROR, Case
 from .diagnostics import stiffness, wall_fixed_point
@@ -171,11 +170,11 @@ def _map_record(case: Case, rtol: float, ref: dict, info: dict, b_sec: Optional[
 
 
 def core_auto_method(case: Case, rtol: float) -> Optional[str]:
-    """The path the core's method="auto" takes for this case, asked of the core: the method
-    ``drumseg.solve`` reports at the case's point (None when the solve raises)."""
+    """The path the core's method="auto" takes for this case, asked of the core
+    (``_core.choose_method``: 'closed-form', 'ode-rk8pd', ...; None when the core refuses the point)."""
     try:
-        return solve(case.mixture, case.Phi, case.drum, x=np.array([0.5]), rtol=rtol).method
-    except Exception:  # noqa: BLE001 - a case the core refuses has no auto choice
+        return _core.choose_method(case.coefficients, case.Phi, case.fill, rtol)
+    except ValueError:
         return None
 
 

@@ -168,7 +168,7 @@ def markdown_report(records: List[dict], meta: Optional[dict] = None, tol: float
     L.append("### method=\"auto\": cheapest method meeting error <= rtol at the requested rtol")
     L.append("")
     L.append("core auto: the method the core's method=\"auto\" takes for the case (asked of the core, "
-             "`Solution.method`). kappa: max |1 - dphi/du| over compositions (the steepest spot of phi); u_inf, lam: "
+             "`_core.choose_method`). kappa: max |1 - dphi/du| over compositions (the steepest spot of phi); u_inf, lam: "
              "the fixed point the trajectory settles on towards the wall and |1 - dphi/du| there (both from the "
              "reference closure). Cells: method, us/point; (miss) = error > rtol; x = failed; "
              "not measured = the case does not time that method.")
