@@ -28,7 +28,7 @@ from .cross_section import Section
 
 __all__ = ["profile", "drum", "heatmap", "new_figure", "legend_lines_first", "QUANTITY_LABELS",
            "VALIDITY_LABEL", "NOROOT_LABEL", "BAND_LABEL_DRUM", "draw_bed", "draw_dead_core", "draw_validity_band",
-           "draw_flowing_layer", "draw_wall_and_surface", "annotate_drum"]
+           "draw_flowing_layer", "draw_wall_and_surface", "annotate_drum", "intervals"]
 
 #: Axis/legend labels of the profile quantities (the paper's symbols).
 QUANTITY_LABELS = {
@@ -88,7 +88,7 @@ def _quantity(sol, name: str) -> np.ndarray:
     return np.asarray(y, dtype=float)
 
 
-def _runs(x_sorted: np.ndarray, mask: np.ndarray, lo=-1.0, hi=1.0):
+def intervals(x_sorted: np.ndarray, mask: np.ndarray, lo=-1.0, hi=1.0):
     """Intervals [a, b] covering the runs of True in mask on the sorted points x.
 
     Run edges sit half-way between a True and a False neighbour; runs touching the
@@ -194,7 +194,7 @@ def profile(solutions, quantity: Union[str, Sequence[str]] = "u_alpha", ax: Opti
             k += 1
         if shade:
             invalid = ~np.asarray(sol.valid, dtype=bool)[order]
-            for a, b in _runs(xs, invalid):
+            for a, b in intervals(xs, invalid):
                 lab = VALIDITY_LABEL if not _has_label(ax, VALIDITY_LABEL) else "_nolegend_"
                 ax.axvspan(a, b, facecolor=_GREY, alpha=_GREY_ALPHA, lw=0, zorder=0, label=lab)
                 if band_edges:
@@ -202,7 +202,7 @@ def profile(solutions, quantity: Union[str, Sequence[str]] = "u_alpha", ax: Opti
                         if -1.0 < e < 1.0:
                             ax.axvline(e, color=first_color, ls=":", lw=1.0, zorder=1, label="_nolegend_")
             noroot = (np.isnan(np.asarray(sol.u_alpha, float)) | np.isnan(np.asarray(sol.phi_alpha, float)))[order]
-            for a, b in _runs(xs, noroot):
+            for a, b in intervals(xs, noroot):
                 lab = NOROOT_LABEL if not _has_label(ax, NOROOT_LABEL) else "_nolegend_"
                 ax.axvspan(a, b, facecolor="none", edgecolor="0.45", hatch="xx", lw=0, zorder=0, label=lab)
     ax.set_xlim(-1.0, 1.0)

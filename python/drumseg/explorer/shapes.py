@@ -1,0 +1,124 @@
+"""The page's pictures as columns of numbers (bokeh ColumnDataSource data), from a PointResult.
+
+The same geometry as :func:`drumseg.plot.drum` (:mod:`drumseg.cross_section`: rings, dead core,
+flowing layer, validity band) and :func:`drumseg.plot.profile` (the band's intervals), laid out
+as plain dicts of lists so the browser draws them: a slider move sends numbers, not a PNG.
+No bokeh here; :mod:`drumseg.explorer.views` owns the figures.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Dict, List
+
+import numpy as np
+
+from .. import cross_section, plot
+from .state import PointResult
+
+__all__ = ["TILT", "bed", "dead_core", "flowing_layer", "outline", "profiles", "band", "printed_curves",
+           "measured", "EMPTY_PATCHES"]
+
+#: The drawn cross-section is tilted by a 30 degree repose angle (as the figures' fig_drum).
+TILT = math.radians(30.0)
+#: Points per side of each drawn ring.
+_ARC_POINTS = 48
+#: Height of the validity band's shading in the profile plots.
+_BAND_BOTTOM, _BAND_TOP = -0.05, 1.05
+
+EMPTY_PATCHES: Dict[str, list] = {"xs": [], "ys": [], "value": [], "hatch": []}
+
+
+def _patches(outlines: List[np.ndarray], values, hatch) -> Dict[str, list]:
+    return {"xs": [o[:, 0] for o in outlines], "ys": [o[:, 1] for o in outlines],
+            "value": [float(v) for v in values], "hatch": list(hatch)}
+
+
+def bed(result: PointResult) -> Dict[str, list]:
+    """One patch per streamline ring, valued phi_alpha(+x); hatched ("/") outside the validity band."""
+    sec = result.section
+    if sec is None:
+        return dict(EMPTY_PATCHES)
+    outlines = [cross_section.annulus_outline(sec.rho_edges[i], sec.rho_edges[i + 1], sec.cot_beta, TILT,
+                                              n=_ARC_POINTS) for i in range(sec.resolution)]
+    hatch = ["/" if not v else " " for v in sec.valid_ring]
+    return _patches(outlines, sec.phi_ring, hatch)
+
+
+def dead_core(result: PointResult) -> Dict[str, list]:
+    """For fill > 1/2 the dead core rho < |cot beta|, valued Phi (MODEL.md section 4); else empty."""
+    sec = result.section
+    if sec is None or not sec.has_dead_core:
+        return dict(EMPTY_PATCHES)
+    disk = cross_section.annulus_outline(0.0, -sec.cot_beta, sec.cot_beta, TILT, n=2 * _ARC_POINTS)
+    return _patches([disk], [sec.Phi], [" "])
+
+
+def flowing_layer(result: PointResult, thickness: float = 0.07) -> Dict[str, list]:
+    """One quadrilateral per cell of the flowing layer on the chord, valued u_alpha(x)."""
+    sec = result.section
+    if sec is None:
+        return dict(EMPTY_PATCHES)
+    xa = sec.xa_edges
+    top = -sec.cot_beta + cross_section.flowing_layer_thickness(sec, thickness)
+    outlines = []
+    for k in range(xa.size - 1):
+        X = np.array([xa[k], xa[k + 1], xa[k + 1], xa[k]])
+        Y = np.array([-sec.cot_beta, -sec.cot_beta, top[k + 1], top[k]])
+        outlines.append(np.column_stack(cross_section.rotate(X, Y, TILT)))
+    return _patches(outlines, sec.u_active, [" "] * len(outlines))
+
+
+def outline(result: PointResult) -> Dict[str, Dict[str, np.ndarray]]:
+    """The wall (radius 1/sin beta) and the free surface's chord, as line coordinates."""
+    sec = result.section
+    if sec is None:
+        empty = {"x": np.array([]), "y": np.array([])}
+        return {"wall": empty, "chord": empty}
+    th = np.linspace(0.0, 2.0 * np.pi, 361)
+    wx, wy = cross_section.rotate(sec.wall_radius * np.cos(th), sec.wall_radius * np.sin(th), TILT)
+    cx, cy = cross_section.rotate(np.array([-1.0, 1.0]), np.array([-sec.cot_beta] * 2), TILT)
+    return {"wall": {"x": wx, "y": wy}, "chord": {"x": cx, "y": cy}}
+
+
+def profiles(result: PointResult) -> Dict[str, np.ndarray]:
+    """x (sorted), u_alpha, phi_alpha of the solution (NaN where undefined: a gap)."""
+    sol = result.solution
+    if sol is None:
+        return {"x": np.array([]), "u_alpha": np.array([]), "phi_alpha": np.array([])}
+    order = np.argsort(sol.x)
+    return {"x": np.asarray(sol.x)[order], "u_alpha": np.asarray(sol.u_alpha)[order],
+            "phi_alpha": np.asarray(sol.phi_alpha)[order]}
+
+
+def band(result: PointResult) -> Dict[str, list]:
+    """Intervals of x outside the validity band 0 < F < 1 (those of :func:`drumseg.plot.profile`)."""
+    sol = result.solution
+    if sol is None:
+        return {"left": [], "right": [], "bottom": [], "top": []}
+    order = np.argsort(sol.x)
+    runs = plot.intervals(np.asarray(sol.x)[order], ~np.asarray(sol.valid, bool)[order])
+    return {"left": [a for a, _ in runs], "right": [b for _, b in runs], "bottom": [_BAND_BOTTOM] * len(runs),
+            "top": [_BAND_TOP] * len(runs)}
+
+
+def printed_curves(result: PointResult, quantity: str) -> Dict[str, list]:
+    """The paper's closed forms at the point (:func:`drumseg.printed.curves`), one line each."""
+    sol = result.solution
+    if sol is None or not result.curves:
+        return {"xs": [], "ys": [], "label": [], "dash": []}
+    order = np.argsort(sol.x)
+    x = np.asarray(sol.x)[order]
+    return {"xs": [x for _ in result.curves], "ys": [np.asarray(getattr(c, quantity))[order] for c in result.curves],
+            "label": [c.label for c in result.curves], "dash": ["dashed" if c.printed else "dotted" for c in result.curves]}
+
+
+def measured(ds) -> Dict[str, np.ndarray]:
+    """A measured profile's bins with data (count > 0): x, phi_alpha and its error bar."""
+    if ds is None:
+        return {"x": np.array([]), "phi_alpha": np.array([]), "lo": np.array([]), "hi": np.array([])}
+    keep = np.asarray(ds["count"].values) > 0
+    x = np.asarray(ds["x"].values, float)[keep]
+    phi = np.asarray(ds["phi_alpha"].values, float)[keep]
+    err = np.asarray(ds["phi_alpha_err"].values, float)[keep]
+    return {"x": x, "phi_alpha": phi, "lo": phi - err, "hi": phi + err}

@@ -1,0 +1,316 @@
+"""What the explorer computes, without any widget: a point, its solution, and what is shown of it.
+
+A :class:`Point` is a scene, its parameters, Phi and fill. :func:`evaluate` solves it once and
+gathers everything the page shows (profiles, the cross-section's numbers, the printed curves,
+the metrics and the status) into a :class:`PointResult`; bad combinations become a result with
+``ok=False`` and the reason, never an exception. Exports (:func:`point_json`,
+:func:`profile_csv`) and the measured-profile overlay (:func:`read_profile`) live here too, so
+they can be tested without a browser. Maps are in :mod:`drumseg.explorer.mapjob`, fits in
+:mod:`drumseg.explorer.fitjob`.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Tuple
+
+import numpy as np
+
+from .. import cross_section, printed
+from ..scenes import Drum, Mixture
+from ..solution import Solution, default_x, solve
+
+__all__ = ["Point", "PointResult", "SliderSpec", "scenes", "scene_params", "slider_spec", "default_point",
+           "evaluate", "point_json", "profile_csv", "read_profile", "METRICS", "PROFILE_POINTS", "RINGS"]
+
+#: The metrics shown on the page (MODEL.md section 7), in this order.
+METRICS = ("index", "lacey", "phi_core", "phi_wall", "u0", "asymmetry")
+#: Points of the drawn profiles on (-1, 1) (clustered at the ends, :func:`drumseg.default_x`).
+PROFILE_POINTS = 201
+#: Streamline rings of the drawn cross-section.
+RINGS = 60
+
+#: The five scenes, when the registry (drumseg.registry) is not there.
+_FALLBACK_SCENES = {
+    "identical": ("a",),
+    "surface": ("s", "gamma_a", "gamma_c", "a"),
+    "size": ("theta", "gamma_a", "gamma_c", "a"),
+    "percolation": ("p", "gamma_a", "gamma_c", "a"),
+    "general": ("g_aa", "g_ab", "g_ba", "g_bb", "c_a", "c_b", "p", "a"),
+}
+
+
+@dataclass(frozen=True)
+class SliderSpec:
+    """A slider for one parameter: its range on the page, step, start value and label.
+
+    The page's range is a window of the parameter's allowed range (registry) that shows the
+    interesting part; values outside it can still be given to :class:`Point`.
+    """
+
+    name: str
+    start: float
+    end: float
+    step: float
+    value: float
+    label: str
+
+
+# name -> (start, end, step, initial value); the initial values are the paper's figures' (s = 10,
+# theta = 0.1, p = 2) or the registry defaults (1 for coefficients, 0.5 for Phi and fill)
+_SLIDERS: Dict[str, Tuple[float, float, float, float]] = {
+    "s": (0.1, 50.0, 0.1, 10.0),
+    "theta": (-0.6, 0.6, 0.01, 0.1),
+    "p": (-10.0, 10.0, 0.1, 2.0),
+    "gamma_a": (0.1, 10.0, 0.1, 1.0),
+    "gamma_c": (0.1, 10.0, 0.1, 1.0),
+    "a": (0.1, 10.0, 0.1, 1.0),
+    "g_aa": (0.1, 10.0, 0.1, 1.0),
+    "g_ab": (0.1, 10.0, 0.1, 1.0),
+    "g_ba": (0.1, 10.0, 0.1, 1.0),
+    "g_bb": (0.1, 10.0, 0.1, 1.0),
+    "c_a": (0.1, 10.0, 0.1, 1.0),
+    "c_b": (0.1, 10.0, 0.1, 1.0),
+    "Phi": (0.01, 0.99, 0.01, 0.5),
+    "fill": (0.05, 0.95, 0.01, 0.5),
+}
+
+
+def _registry():
+    try:
+        from .. import registry
+    except ImportError:  # an older drumseg without the scene registry
+        return None
+    return registry
+
+
+def scenes() -> Tuple[str, ...]:
+    """The scenes on offer: those of ``drumseg.registry.SCENES``, else the five of the paper."""
+    reg = _registry()
+    return tuple(reg.SCENES) if reg is not None else tuple(_FALLBACK_SCENES)
+
+
+def scene_params(scene: str) -> Tuple[str, ...]:
+    """The parameters of ``scene`` (not Phi, fill)."""
+    if scene not in scenes():
+        raise ValueError(f"scene must be one of {list(scenes())}, got {scene!r}")
+    reg = _registry()
+    return reg.SCENES[scene].names if reg is not None else _FALLBACK_SCENES[scene]
+
+
+def slider_spec(name: str) -> SliderSpec:
+    """The slider of parameter ``name`` (a scene parameter, Phi or fill)."""
+    if name not in _SLIDERS:
+        raise ValueError(f"no slider for parameter {name!r}; known: {sorted(_SLIDERS)}")
+    start, end, step, value = _SLIDERS[name]
+    label = name
+    reg = _registry()
+    if reg is not None:
+        try:
+            label = f"{name}: {reg.param(name).long_name}"
+        except ValueError:
+            pass
+    return SliderSpec(name, start, end, step, value, label)
+
+
+@dataclass(frozen=True)
+class Point:
+    """One point of the model: a scene with its parameters, the charge Phi and the fill."""
+
+    scene: str
+    params: Dict[str, float]
+    Phi: float = 0.5
+    fill: float = 0.5
+
+    def mixture(self) -> Mixture:
+        """The :class:`drumseg.Mixture` (a ValueError naming a bad parameter)."""
+        names = scene_params(self.scene)
+        unknown = set(self.params) - set(names)
+        if unknown:
+            raise ValueError(f"scene {self.scene!r} takes parameters {list(names)}, got {sorted(unknown)}")
+        if self.scene == "general":
+            g = {k: self.params.get(k, 1.0) for k in ("g_aa", "g_ab", "g_ba", "g_bb", "c_a", "c_b")}
+            return Mixture(gamma_a=((g["g_aa"], g["g_ab"]), (g["g_ba"], g["g_bb"])), gamma_c=(g["c_a"], g["c_b"]),
+                           p=self.params.get("p", 0.0), a=self.params.get("a", 1.0))
+        return getattr(Mixture, self.scene)(**self.params)
+
+    def with_values(self, **values) -> "Point":
+        """This point with some parameters (or Phi, fill) changed."""
+        params = dict(self.params)
+        Phi, fill = self.Phi, self.fill
+        for k, v in values.items():
+            if k == "Phi":
+                Phi = float(v)
+            elif k == "fill":
+                fill = float(v)
+            else:
+                params[k] = float(v)
+        return Point(self.scene, params, Phi, fill)
+
+    def inputs(self) -> dict:
+        """The inputs as plain data (for the JSON export)."""
+        return {"scene": self.scene, "params": dict(self.params), "Phi": self.Phi, "fill": self.fill}
+
+
+def default_point(scene: str = "surface") -> Point:
+    """The start point of ``scene``: every slider at its initial value."""
+    return Point(scene, {k: slider_spec(k).value for k in scene_params(scene)}, slider_spec("Phi").value,
+                 slider_spec("fill").value)
+
+
+@dataclass
+class PointResult:
+    """Everything shown for one point.
+
+    ``ok`` False: no solution could be computed (``reason`` says why; the rest is empty).
+    Otherwise ``solution`` is the solve at ``x`` (:data:`PROFILE_POINTS` points), ``section``
+    the cross-section's numbers, ``curves``/``curves_note`` the paper's closed forms at that
+    point (:func:`drumseg.printed.curves`), ``status_text`` the method, status and message.
+    """
+
+    point: Point
+    ok: bool
+    reason: str = ""
+    solution: Optional[Solution] = None
+    section: Optional[cross_section.Section] = None
+    curves: List[printed.Curve] = field(default_factory=list)
+    curves_note: str = ""
+
+    @property
+    def metrics(self) -> Dict[str, float]:
+        """The shown metrics (NaN when not computed)."""
+        if self.solution is None:
+            return {k: math.nan for k in METRICS}
+        return {k: float(getattr(self.solution, k)) for k in METRICS}
+
+    @property
+    def band_text(self) -> str:
+        """Where the closure's validity band 0 < F < 1 holds, in words."""
+        sol = self.solution
+        if sol is None:
+            return ""
+        valid = np.asarray(sol.valid, bool)
+        if valid.all():
+            return "valid (0 < F < 1) on the whole surface"
+        if not valid.any():
+            return "outside the validity band 0 < F < 1 everywhere on the surface"
+        xs = np.asarray(sol.x)[valid]
+        return (f"outside the validity band 0 < F < 1 on {100 * (1 - valid.mean()):.0f} % of the surface "
+                f"(valid for {xs.min():.2f} < x < {xs.max():.2f}; shaded)")
+
+    @property
+    def status_text(self) -> str:
+        """Method, status and message (or the reason there is no solution)."""
+        if not self.ok:
+            return f"no solution: {self.reason}"
+        sol = self.solution
+        state = "success" if sol.success else "failed"
+        return f"method {sol.method}, status {sol.status} ({state}): {sol.message}"
+
+
+def evaluate(point: Point, rings: int = RINGS, points: int = PROFILE_POINTS) -> PointResult:
+    """Solve ``point`` once and gather what the page shows; never raises for bad values.
+
+    Parameters
+    ----------
+    point : Point
+    rings : int
+        Streamline rings of the cross-section.
+    points : int
+        Profile points on (-1, 1).
+
+    Returns
+    -------
+    PointResult
+    """
+    try:
+        mixture = point.mixture()
+        drum = Drum(point.fill)
+        sol = solve(mixture, point.Phi, drum=drum, x=default_x(points))
+    except ValueError as exc:  # out of the allowed ranges: the message names the parameter
+        return PointResult(point, ok=False, reason=str(exc))
+    sec = cross_section.section(sol, rings)
+    curves, note = printed.curves(mixture, point.Phi, point.fill, sol.x)
+    return PointResult(point, ok=True, solution=sol, section=sec, curves=curves, curves_note=note)
+
+
+def _plain(v):
+    """JSON value: NaN and inf become None (JSON has no NaN)."""
+    if isinstance(v, (float, np.floating)):
+        return float(v) if math.isfinite(v) else None
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    if isinstance(v, (np.bool_,)):
+        return bool(v)
+    return v
+
+
+def point_json(result: PointResult) -> str:
+    """The current point as JSON: inputs, metrics, method, status and message."""
+    out = {"inputs": result.point.inputs(), "ok": result.ok}
+    if result.ok:
+        sol = result.solution
+        out.update({"mixture": repr(sol.mixture), "method": sol.method, "status": int(sol.status),
+                    "success": bool(sol.success), "message": sol.message, "nfev": int(sol.nfev),
+                    "metrics": {k: _plain(v) for k, v in sol.metrics().items()},
+                    "validity": result.band_text})
+    else:
+        out["reason"] = result.reason
+    return json.dumps(out, indent=2, allow_nan=False)
+
+
+def profile_csv(result: PointResult) -> str:
+    """The current profile as CSV: x, u_alpha, phi_alpha, F, valid (NaN written as 'nan')."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["x", "u_alpha", "phi_alpha", "F", "valid"])
+    if result.ok:
+        sol = result.solution
+        for row in zip(sol.x, sol.u_alpha, sol.phi_alpha, sol.F, sol.valid):
+            w.writerow([repr(float(row[0])), repr(float(row[1])), repr(float(row[2])), repr(float(row[3])),
+                        int(bool(row[4]))])
+    return buf.getvalue()
+
+
+def read_profile(path):
+    """A measured profile (``drumseg measure``'s NetCDF file) checked for what the overlay needs.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A NetCDF file holding coord ``x`` and variables ``phi_alpha``, ``phi_alpha_err``,
+        ``count``; ``Phi`` and ``fill`` as attributes or variables.
+
+    Returns
+    -------
+    xarray.Dataset
+        Loaded into memory (the file is closed).
+    """
+    import xarray
+
+    try:
+        with xarray.open_dataset(path) as ds:
+            ds = ds.load()
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"cannot read the profile {str(path)!r} as NetCDF: {exc}") from None
+    missing = [k for k in ("phi_alpha", "phi_alpha_err", "count") if k not in ds.variables]
+    if "x" not in ds.coords or missing:
+        raise ValueError(f"a measured profile needs coord 'x' and variables phi_alpha, phi_alpha_err, count; "
+                         f"{str(path)!r} lacks {(['x'] if 'x' not in ds.coords else []) + missing}")
+    for k in ("Phi", "fill"):
+        if k not in ds.attrs and k not in ds.variables:
+            raise ValueError(f"the profile {str(path)!r} does not say its {k} (attribute or variable {k!r})")
+    return ds
+
+
+def profile_condition(ds) -> Dict[str, float]:
+    """Phi and fill of a measured profile (attribute, or a scalar variable)."""
+    out = {}
+    for k in ("Phi", "fill"):
+        v = ds.attrs[k] if k in ds.attrs else ds[k].values
+        out[k] = float(np.asarray(v).reshape(-1)[0])
+    return out

@@ -1,0 +1,139 @@
+"""The page's bokeh figures: the drum cross-section, the u and phi profiles, the map.
+
+Each figure keeps its ColumnDataSources; ``update(result)`` replaces their data with
+:mod:`drumseg.explorer.shapes` of a new point, so a slider move only sends numbers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from bokeh.models import ColorBar, ColumnDataSource, HoverTool, Legend, LinearColorMapper, Range1d
+from bokeh.palettes import Viridis256
+from bokeh.plotting import figure
+
+from . import shapes
+from .state import PointResult
+
+__all__ = ["DrumView", "ProfileView", "MapView", "colour_mapper"]
+
+_NAN_GREY = "#cccccc"
+_BAND_GREY = "#b8b8b8"
+
+
+def colour_mapper() -> LinearColorMapper:
+    """Number fraction of alpha on [0, 1] (viridis, as the figures), grey where undefined."""
+    return LinearColorMapper(palette=Viridis256, low=0.0, high=1.0, nan_color=_NAN_GREY)
+
+
+class DrumView:
+    """The cross-section coloured by bed composition per streamline, with the flowing layer,
+    the dead core (dashed outline) and the validity band (hatched)."""
+
+    def __init__(self):
+        self.mapper = colour_mapper()
+        self.bed = ColumnDataSource(dict(shapes.EMPTY_PATCHES))
+        self.core = ColumnDataSource(dict(shapes.EMPTY_PATCHES))
+        self.layer = ColumnDataSource(dict(shapes.EMPTY_PATCHES))
+        self.wall = ColumnDataSource({"x": [], "y": []})
+        self.chord = ColumnDataSource({"x": [], "y": []})
+        # equal frame width and height over equal ranges: circles stay circles
+        # (the wall's radius 1/sin(beta) stays below 1.4 for fill in [0.05, 0.95])
+        f = figure(frame_width=340, frame_height=340, tools="pan,wheel_zoom,reset,save",
+                   title="bed phi_alpha by streamline, flowing layer u_alpha",
+                   x_range=Range1d(-1.6, 1.6), y_range=Range1d(-1.6, 1.6), name="drum_figure")
+        f.add_layout(Legend(label_text_font_size="8pt"), "below")
+        f.grid.visible = False
+        fill = {"field": "value", "transform": self.mapper}
+        # outline in the fill colour: no hairline seams between neighbouring rings
+        f.patches("xs", "ys", source=self.bed, fill_color=fill, line_color=fill, line_width=0.6,
+                  hatch_pattern="hatch", hatch_color="white", hatch_alpha=0.55, hatch_scale=8,
+                  legend_label="bed (hatched: deposited outside the validity band)")
+        f.patches("xs", "ys", source=self.core, fill_color=fill, line_color="black", line_dash="dashed",
+                  legend_label="dead core (kept at Phi)")
+        f.patches("xs", "ys", source=self.layer, fill_color=fill, line_color=fill, line_width=0.6,
+                  legend_label="flowing layer (exaggerated)")
+        f.line("x", "y", source=self.wall, color="black", line_width=2)
+        f.line("x", "y", source=self.chord, color="black", line_width=1)
+        f.add_layout(ColorBar(color_mapper=self.mapper, title="phi_alpha, u_alpha", width=10), "right")
+        self.figure = f
+
+    def update(self, result: PointResult) -> None:
+        self.bed.data = shapes.bed(result)
+        self.core.data = shapes.dead_core(result)
+        self.layer.data = shapes.flowing_layer(result)
+        lines = shapes.outline(result)
+        self.wall.data = lines["wall"]
+        self.chord.data = lines["chord"]
+
+
+class ProfileView:
+    """u_alpha or phi_alpha against x, the validity band shaded, the printed formulas (toggle),
+    and (phi only) a measured profile with error bars."""
+
+    def __init__(self, quantity: str):
+        self.quantity = quantity
+        self.line = ColumnDataSource({"x": [], "y": []})
+        self.band = ColumnDataSource({"left": [], "right": [], "bottom": [], "top": []})
+        self.printed = ColumnDataSource({"xs": [], "ys": [], "label": [], "dash": []})
+        self.measured = ColumnDataSource({"x": [], "phi_alpha": [], "lo": [], "hi": []})
+        title = ("u_alpha in the flowing layer" if quantity == "u_alpha"
+                 else "phi_alpha at the interface (the bed on the streamline through +x)")
+        f = figure(frame_width=330, frame_height=190, x_range=Range1d(-1.0, 1.0), y_range=Range1d(-0.02, 1.02),
+                   tools="pan,wheel_zoom,reset,save", title=title, name=f"{quantity}_figure")
+        f.add_layout(Legend(label_text_font_size="8pt"), "right")
+        f.xaxis.axis_label = "x (-1 upper end, x > 0 deposition)"
+        f.yaxis.axis_label = quantity
+        f.quad(left="left", right="right", bottom="bottom", top="top", source=self.band, fill_color=_BAND_GREY,
+               fill_alpha=0.45, line_color=None, legend_label="outside validity band")
+        f.line("x", "y", source=self.line, line_width=2, legend_label="model")
+        self.printed_renderer = f.multi_line("xs", "ys", source=self.printed, line_dash="dashed", color="#d62728",
+                                             line_width=1.5, legend_label="paper (toggle)")
+        self.printed_renderer.visible = False
+        if quantity == "phi_alpha":
+            f.segment("x", "lo", "x", "hi", source=self.measured, color="black")
+            f.scatter("x", "phi_alpha", source=self.measured, color="black", size=5, legend_label="measured")
+        f.add_tools(HoverTool(tooltips=[("x", "@x{0.000}"), (quantity, "@y{0.0000}")], renderers=[f.renderers[1]]))
+        f.legend.click_policy = "hide"
+        self.figure = f
+
+    def update(self, result: PointResult) -> None:
+        prof = shapes.profiles(result)
+        self.line.data = {"x": prof["x"], "y": prof[self.quantity]}
+        self.band.data = shapes.band(result)
+        self.printed.data = shapes.printed_curves(result, self.quantity)
+
+    def show_printed(self, on: bool) -> None:
+        self.printed_renderer.visible = bool(on)
+
+    def show_measured(self, ds) -> None:
+        self.measured.data = shapes.measured(ds)
+
+
+class MapView:
+    """The index over two parameters (an image), the current point marked; a tap picks a point."""
+
+    def __init__(self):
+        self.mapper = colour_mapper()
+        self.image = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
+        self.marker = ColumnDataSource({"x": [], "y": []})
+        f = figure(width=560, height=480, tools="tap,pan,wheel_zoom,reset,save", name="map_figure",
+                   title="segregation index (click to move there)", x_range=Range1d(0.0, 1.0),
+                   y_range=Range1d(0.0, 1.0))
+        f.image("image", x="x", y="y", dw="dw", dh="dh", source=self.image, color_mapper=self.mapper)
+        f.scatter("x", "y", source=self.marker, marker="x", size=16, line_width=3, color="red")
+        f.add_layout(ColorBar(color_mapper=self.mapper, title="index", width=10), "right")
+        self.figure = f
+
+    def show(self, x: np.ndarray, y: np.ndarray, index: np.ndarray, xname: str, yname: str) -> None:
+        """Draw ``index`` (len(y), len(x)) on cells centred at x, y."""
+        dx = (x[-1] - x[0]) / max(x.size - 1, 1)
+        dy = (y[-1] - y[0]) / max(y.size - 1, 1)
+        self.image.data = {"image": [np.array(index, float)], "x": [x[0] - dx / 2], "y": [y[0] - dy / 2],
+                           "dw": [x[-1] - x[0] + dx], "dh": [y[-1] - y[0] + dy]}
+        self.figure.x_range.start, self.figure.x_range.end = x[0] - dx / 2, x[-1] + dx / 2
+        self.figure.y_range.start, self.figure.y_range.end = y[0] - dy / 2, y[-1] + dy / 2
+        self.figure.xaxis.axis_label = xname
+        self.figure.yaxis.axis_label = yname
+
+    def mark(self, x: float, y: float) -> None:
+        self.marker.data = {"x": [x], "y": [y]}
