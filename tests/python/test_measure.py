@@ -81,8 +81,8 @@ def test_area_fraction_profile_and_Phi():
 
 @pytest.mark.parametrize("fill", [0.3, 0.5, 0.7])
 def test_fill_and_surface_angle(fill):
-    snaps = sample_drum(linear, fill=fill, surface_angle=30.0, n_snapshots=4, seed=3, layer_depth=5.0)
-    ds = measure(snaps, R, blocks=4)
+    snaps = sample_drum(linear, fill=fill, surface_angle=30.0, n_snapshots=8, seed=3, layer_depth=5.0)
+    ds = measure(snaps, R, blocks=8)  # (with 4 blocks an error is itself too uncertain: t with 3 dof)
     assert ds.attrs["surface_angle"] == pytest.approx(30.0, abs=0.5)
     assert ds.attrs["fill"] == pytest.approx(fill, abs=0.01)
     d = fill_to_offset(fill, R)
@@ -90,6 +90,11 @@ def test_fill_and_surface_angle(fill):
     assert ds.attrs["L"] == pytest.approx(math.sqrt(R * R - d * d), rel=0.01)
     assert ds.attrs["beta"] == pytest.approx(math.acos(d / R), abs=0.02)
     assert np.all(np.diff(ds.x.values) > 0) and np.all((ds.x > 0) & (ds.x < 1))
+    # a geometric identity of x = sqrt(rho^2 - cot^2 beta): the wall r = R is x = 1
+    assert ds.x_hi.values[-1] == pytest.approx(1.0, abs=1e-12)
+    truth = expected_bins(linear, ds.r_lo.values, ds.r_hi.values, fill=fill, angle=30.0, layer_depth=5.0)
+    z = (ds.phi_alpha.values - truth) / ds.phi_alpha_err.values
+    assert np.max(np.abs(z)) < 4, z
 
 
 def test_s_shaped_surface_is_fitted_by_its_middle():
@@ -245,3 +250,21 @@ def test_three_d_axis_names_are_a_relabelling():
     b = measure(along_x, R, fraction="volume", axis="x", blocks=3)
     np.testing.assert_allclose(b.phi_alpha.values, a.phi_alpha.values, atol=1e-12)
     assert b.attrs["axis"] == "x" and b.attrs["surface_angle"] == pytest.approx(a.attrs["surface_angle"])
+
+
+@pytest.mark.parametrize("d", [12.0, -12.0])
+def test_radial_bins_are_cut_at_the_innermost_streamline(d):
+    """r = |d| is the streamline that touches the surface at x = 0 (fill < 1/2: nothing inside it;
+    fill > 1/2: the dead core inside it); the bed area of the bins adds up to the segment's area."""
+    from drumseg.measurement.profile import radial_bins
+
+    L = math.sqrt(R * R - d * d)
+    rb = radial_bins(12, R, d, L)
+    assert np.any(np.isclose(rb.edges, abs(d)))
+    first = int(np.argmax(rb.circulating))
+    assert rb.x_lo[first] == pytest.approx(0.0, abs=1e-12) and rb.x_hi[-1] == pytest.approx(1.0, abs=1e-12)
+    assert np.all(rb.circulating == (rb.edges[:-1] >= abs(d) - 1e-12))
+    beta = math.acos(d / R)
+    segment = R * R * (beta - math.sin(beta) * math.cos(beta))  # the charge's area, fill * pi R^2
+    # (48-point Gauss-Legendre per bin; arccos(d/r) starts like sqrt(r - |d|) at the cut: 1e-8 seen)
+    assert rb.area.sum() == pytest.approx(segment, rel=1e-7)

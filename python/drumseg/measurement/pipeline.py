@@ -389,11 +389,13 @@ def measure(snapshots, drum_radius: float, centre: Tuple[float, float] = (0.0, 0
         "alpha": alpha, "beta_species": int(types[types != alpha][0]), "steady_from": int(steady_from),
         "n_snapshots": int(n), "n_steady": int(n_steady), "blocks": int(B),
         "layer": layer, "layer_depth": float(interface.mid_depth),
-        "layer_threshold": float(layer_threshold) if layer == "velocity" else math.nan,
-        "omega": omega_used, "dimension": int(dim), "axis": axis if dim == 3 else "z",
+        "dimension": int(dim), "axis": axis if dim == 3 else "z",
         "slab": "none" if slab is None else f"{slab[0]:g},{slab[1]:g}",
         "index_area_covered": float(rb.area[keep].sum() / total_area) if total_area > 0 else math.nan,
         "dropped_bins": "; ".join(dropped) if dropped else "none",
         "source": snaps.source, "drumseg_version": __version__,
     }
+    if layer == "velocity":  # only where they apply (no NaN placeholders)
+        attrs["layer_threshold"] = float(layer_threshold)
+        attrs["omega"] = omega_used
     return xr.Dataset(data_vars, coords=coords, attrs=attrs)
