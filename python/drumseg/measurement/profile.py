@@ -15,7 +15,6 @@ straddles the two.
 from __future__ import annotations
 
 import functools
-import math
 from dataclasses import dataclass
 
 import numpy as np

@@ -11,7 +11,6 @@ from __future__ import annotations
 import bz2
 import glob
 import gzip
-import io
 import itertools
 import lzma
 import os

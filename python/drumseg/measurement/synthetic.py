@@ -92,7 +92,6 @@ def sample_drum(phi_alpha: Callable[[np.ndarray], np.ndarray], *, fill: float = 
     d = fill_to_offset(fill, R)
     L = math.sqrt(R * R - d * d)
     th = math.radians(surface_angle)
-    power = 3 if dimension == 3 else 2
     size = {"number": (1.0, 1.0), "area": (radii[0] ** 2, radii[1] ** 2),
             "volume": (radii[0] ** 3, radii[1] ** 3)}[fraction]
     U = 2.0 * omega * R if surface_speed is None else surface_speed
@@ -147,5 +146,4 @@ def sample_drum(phi_alpha: Callable[[np.ndarray], np.ndarray], *, fill: float = 
             if velocities:
                 cols["vz"] = 0.01 * omega * R * rng.standard_normal(h.size)
         frames.append(Snapshot.checked(k, **cols, k=k))
-    del power
     return Snapshots(frames, source=f"sample_drum(fill={fill}, angle={surface_angle}, seed={seed})")
