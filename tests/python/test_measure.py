@@ -268,3 +268,21 @@ def test_radial_bins_are_cut_at_the_innermost_streamline(d):
     segment = R * R * (beta - math.sin(beta) * math.cos(beta))  # the charge's area, fill * pi R^2
     # (48-point Gauss-Legendre per bin; arccos(d/r) starts like sqrt(r - |d|) at the cut: 1e-8 seen)
     assert rb.area.sum() == pytest.approx(segment, rel=1e-7)
+
+
+def test_a_snapshot_at_rest_has_no_flowing_layer():
+    """The settled bed before rotation (velocities ~ 0) counts all its grains below the surface as
+    bed, i.e. what the depth rule with a vanishing layer gives for the same snapshot."""
+    snaps = sample_drum(linear, n_snapshots=6, seed=12)
+    f0 = snaps[0]
+    rest = type(f0).checked(f0.timestep, type=f0.type, x=f0.x, y=f0.y, radius=f0.radius,
+                            vx=np.zeros(len(f0)), vy=np.zeros(len(f0)), id=f0.id)
+    run = Snapshots([rest] + snaps.frames[1:])
+    edges = np.linspace(16.0, R, 7)  # bins that hold bed grains in every snapshot either way
+    ds = measure(run, R, steady_from=1, blocks=5, bins=edges)
+    assert ds.turning.values.tolist() == [0, 1, 1, 1, 1, 1]
+    alone = measure(Snapshots([rest, rest]), R, layer="depth", layer_depth=1e-12, blocks=2, bins=edges)
+    # (the bins' area weights follow each run's mean surface line: equal to ~1e-4)
+    assert float(ds.index_series[0]) == pytest.approx(float(alone.index_series[0]), rel=1e-3)
+    with_layer = measure(Snapshots([rest, rest]), R, layer="depth", layer_depth=8.0, blocks=2, bins=edges)
+    assert float(with_layer.index_series[0]) != pytest.approx(float(ds.index_series[0]), rel=1e-3)

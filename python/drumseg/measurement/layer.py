@@ -62,7 +62,7 @@ def depth_interface(layer_depth: float) -> Interface:
     return Interface(t, layer_depth * np.sqrt(np.clip(1.0 - t ** 2, 0.0, None)), "depth")
 
 
-def estimate_omega(h_list, u_list, vh_list, vu_list, drum_radius: float) -> float:
+def estimate_omega(h_list, u_list, vh_list, vu_list, drum_radius: float, empty_ok: bool = False) -> float:
     """The drum's angular velocity, as the median angular velocity of the grains in the
     outer annulus r > 0.7 R over the given snapshots (mostly bed grains, turning with the
     wall; with a bumpy wall they slip little)."""
@@ -73,6 +73,8 @@ def estimate_omega(h_list, u_list, vh_list, vu_list, drum_radius: float) -> floa
         vals.append((h[m] * vu[m] - u[m] * vh[m]) / r2[m])
     allv = np.concatenate(vals) if vals else np.empty(0)
     if allv.size == 0:
+        if empty_ok:
+            return 0.0
         raise ValueError("no grain in the outer annulus r > 0.7 drum_radius to estimate the drum's "
                          "angular velocity: give omega=, or check centre and drum_radius")
     return float(np.median(allv))

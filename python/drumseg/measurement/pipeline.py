@@ -166,8 +166,8 @@ def measure(snapshots, drum_radius: float, centre: Tuple[float, float] = (0.0, 0
         ``phi_alpha``, ``phi_alpha_err``, ``count``, ``x_lo``, ``x_hi``, ``r_lo``, ``r_hi``,
         ``bed_area`` against ``x`` (also coordinate ``r``); scalars ``index``, ``lacey``,
         ``phi_core``, ``phi_wall``, ``Phi`` with ``*_err``; ``index_series``,
-        ``surface_angle_series``, ``surface_offset_series`` against ``snapshot`` (coordinate
-        ``timestep``); ``layer_thickness`` against ``s_over_L``; the dead core (fill > 1/2)
+        ``surface_angle_series``, ``surface_offset_series``, ``turning`` against ``snapshot``
+        (coordinate ``timestep``); ``layer_thickness`` against ``s_over_L``; the dead core (fill > 1/2)
         as ``core_phi_alpha`` (``_err``, ``core_count``) against ``r_core``; the geometry
         and settings in attributes (docs/measure.md).
     """
@@ -298,10 +298,16 @@ def measure(snapshots, drum_radius: float, centre: Tuple[float, float] = (0.0, 0
     N_b = np.zeros((n, nb))
     W_a = np.zeros(n)
     W_t = np.zeros(n)
+    # A snapshot whose outer grains turn at less than half the drum's speed (e.g. the settled bed
+    # before rotation starts) has no flowing layer: all its grains below the surface are bed.
+    turning = np.ones(n, dtype=np.int8)
+    if layer == "velocity":
+        for k, f in enumerate(frames):
+            turning[k] = estimate_omega([f.h], [f.u], [f.vh], [f.vu], R, empty_ok=True) >= 0.5 * omega_used
     for k, f in enumerate(frames):
         is_a = f.type == alpha
         W_a[k], W_t[k] = f.weight[is_a].sum(), f.weight.sum()
-        bed = depth[k] > interface(sL[k])
+        bed = depth[k] > (interface(sL[k]) if turning[k] else 0.0)
         b = rb.index_of(f.r)
         m = bed & (b >= 0)
         S_t[k] = np.bincount(b[m], weights=f.weight[m], minlength=nb)
@@ -362,6 +368,9 @@ def measure(snapshots, drum_radius: float, centre: Tuple[float, float] = (0.0, 0
         "Phi_err": ((), float(sem(Phi_blocks))),
         "index_series": ("snapshot", series, {"long_name": "index of each snapshot alone (NaN: no bed grain)"}),
         "surface_angle_series": ("snapshot", sign * np.degrees(theta_k)),
+        "turning": ("snapshot", turning, {"long_name": "1: the snapshot's outer grains turn at >= half the "
+                                          "drum's speed (else no flowing layer: all grains below the surface "
+                                          "are bed)"}),
         "surface_offset_series": ("snapshot", d_k),
         "layer_thickness": ("s_over_L", interface.delta,
                             {"long_name": "flowing-layer thickness delta(s) below the surface line"}),
