@@ -65,7 +65,8 @@ def synthetic_profile(scene: str, params: Mapping[str, float], *, Phi: float = 0
 
 
 def coverage(scene: str, truth: Mapping[str, float], free, *, reps: int = 200, sigma: float = 0.01, bins: int = 6,
-             Phi: float = 0.5, fill: float = 0.5, x_range=(0.05, 0.95), seed: int = 0, start_at_truth: bool = True):
+             Phi: float = 0.5, fill: float = 0.5, x_range=(0.05, 0.95), seed: int = 0, start_at_truth: bool = True,
+             intervals: bool = False):
     """Fit ``reps`` noisy copies of the model's profile at ``truth`` and count how often each
     free parameter's stated 1-sigma interval (value +- error) holds the truth.
 
@@ -73,7 +74,9 @@ def coverage(scene: str, truth: Mapping[str, float], free, *, reps: int = 200, s
     are ``Phi``, ``fill``). ``start_at_truth``: start each fit at the truth (the fits' own
     start grid is tested elsewhere; this keeps the loop fast). Returns a dict with per
     parameter: 'covered' (fraction), 'pull_mean', 'pull_std' ((value - truth)/error), the
-    number of failed fits and of fits, and the median p-value.
+    number of failed fits and of fits, and the median p-value. ``intervals``: also count how
+    often the profile-likelihood interval (``res.interval(k, 0.6827)``) holds the truth
+    ('covered_profile'; slower: a minimisation per end).
     """
     from .engine import fit
 
@@ -84,6 +87,7 @@ def coverage(scene: str, truth: Mapping[str, float], free, *, reps: int = 200, s
     true = dict(sc_params, Phi=Phi, fill=fill)
     fixed = {k: v for k, v in sc_params.items() if k not in free}
     pulls = {k: [] for k in free}
+    inside = {k: [] for k in free}
     pvals, failed = [], 0
     for _ in range(reps):
         ds = synthetic_profile(scene, sc_params, Phi=Phi, fill=fill, bins=bins, x_range=x_range, sigma=sigma,
@@ -96,9 +100,14 @@ def coverage(scene: str, truth: Mapping[str, float], free, *, reps: int = 200, s
         pvals.append(res.pvalue)
         for k in free:
             pulls[k].append((res.values[k] - true[k]) / res.errors[k])
+            if intervals:
+                lo, hi = res.interval(k, 0.6827)
+                inside[k].append(lo <= true[k] <= hi)
     out = {"reps": reps, "failed": failed, "median_pvalue": float(np.median(pvals)) if pvals else float("nan")}
     for k, p in pulls.items():
         p = np.asarray(p)
         out[k] = {"covered": float(np.mean(np.abs(p) <= 1.0)), "pull_mean": float(np.mean(p)),
                   "pull_std": float(np.std(p, ddof=1))}
+        if intervals:
+            out[k]["covered_profile"] = float(np.mean(inside[k]))
     return out
