@@ -70,6 +70,6 @@ def plot_fits(results: Sequence, fig=None, labels: Optional[Sequence[str]] = Non
     if title is None:
         c = data.conditions[0]
         title = (f"fit to {data.size} observations" + (f" ({frac} fraction)" if frac else "")
-                 + (f", Φ = {c['Phi']:.3g}, fill = {c['fill']:.3g}" if len(data.conditions) == 1 else ""))
+                 + (f"; the data's Φ = {c['Phi']:.3g}, fill = {c['fill']:.3g}" if len(data.conditions) == 1 else ""))
     ax.set_title(title, fontsize=9)
     return fig
