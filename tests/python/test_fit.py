@@ -188,3 +188,15 @@ def test_bad_data_are_value_errors_naming_them(edit, match):
 def test_plain_arrays_need_their_conditions():
     with pytest.raises(ValueError, match="give Phi=... and fill="):
         fit(_arrays(), "surface")
+
+
+def test_profile_and_its_index_together():
+    from drumseg import _core
+
+    ds = _exact("surface", {"s": 4.0}, bins=6)
+    ds["index"] = ((), _core.solve(_core.Mixture(1, 1, 1, 1, 4.0, 1, 0, 1), 0.5, 0.5, None, [0.5])["index"])
+    ds["index_err"] = ((), 0.01)
+    res = fit(ds, "surface", use=("phi_alpha", "index"))
+    assert res.n_data == 7 and res.values["s"] == pytest.approx(4.0, rel=1e-4)
+    with pytest.raises(ValueError, match="no 'lacey'"):
+        fit(ds, "surface", use="lacey")
