@@ -19,7 +19,7 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-__all__ = ["Section", "section", "rotate", "half_arc", "ring_mesh", "annulus_outline", "invalid_runs",
+__all__ = ["Section", "section", "rotate", "half_arc", "ring_mesh", "annulus_outline", "ring_outlines", "invalid_runs",
            "flowing_layer_thickness"]
 
 
@@ -61,6 +61,22 @@ def annulus_outline(r_in: float, r_out: float, cot_beta: float, tilt: float, n: 
         X, Y = rotate(r * np.cos(ang), r * np.sin(ang), tilt)
         pts.append(np.column_stack([X, Y]))
     return np.vstack(pts)
+
+
+def ring_outlines(rho_edges, cot_beta: float, tilt: float, n: int = 48) -> Tuple[np.ndarray, np.ndarray]:
+    """Outlines of every ring between consecutive ``rho_edges`` at once: X, Y of shape (rings, 2 n).
+
+    The same curves as :func:`annulus_outline` (outer arc, then the inner arc backwards),
+    vectorised over the rings for interactive redrawing.
+    """
+    rho = np.asarray(rho_edges, float)
+    s = np.linspace(-1.0, 1.0, n)
+    h = half_arc(rho, cot_beta)
+    ang_out = -0.5 * np.pi + s[None, :] * h[1:, None]
+    ang_in = -0.5 * np.pi + s[None, ::-1] * h[:-1, None]
+    X = np.hstack([rho[1:, None] * np.cos(ang_out), rho[:-1, None] * np.cos(ang_in)])
+    Y = np.hstack([rho[1:, None] * np.sin(ang_out), rho[:-1, None] * np.sin(ang_in)])
+    return rotate(X, Y, tilt)
 
 
 def invalid_runs(valid_ring) -> List[Tuple[int, int]]:

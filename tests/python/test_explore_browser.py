@@ -129,9 +129,12 @@ def test_map_in_the_background_and_click_to_move(page):
     # the map's cells are the index of solve() at the grid (s across its slider's range, Phi up)
     img = np.array(web.source_data(page, "map_figure", 0, "image")[0], float).reshape(10, 10)
     s_axis, Phi_axis = np.linspace(0.1, 50.0, 10), np.linspace(0.01, 0.99, 10)
+    shown = {k: web.model_value(page, k) for k in ("s", "gamma_a", "gamma_c", "a", "Phi", "fill")}
+    assert {k: shown[k] for k in ("gamma_a", "gamma_c", "a", "fill")} == {"gamma_a": 1, "gamma_c": 1, "a": 1,
+                                                                          "fill": 0.5}, shown
     for i, j in ((0, 0), (3, 7), (9, 2)):
         ref = drumseg.solve(drumseg.Mixture.surface(s_axis[j]), Phi_axis[i]).index
-        assert img[i, j] == pytest.approx(ref, rel=1e-12, abs=1e-15)
+        assert img[i, j] == pytest.approx(ref, rel=1e-12, abs=1e-15), (i, j, shown, web.text(page, "#map-text"))
     # click on the cell (i, j) = (6, 4): the sliders move there and the numbers follow
     left, top, width, height, x0, x1, y0, y1 = web.figure_frame(page, "map_figure")
     px = left + (s_axis[4] - x0) / (x1 - x0) * width

@@ -67,12 +67,12 @@ class Explorer:
         self.printed_toggle = pn.widgets.Checkbox(name="show the paper's closed forms (dashed)", value=False)
         self.printed_toggle.param.watch(self._on_printed, "value")
         self.printed_note = pn.pane.HTML("", css_classes=["printed-note"], styles={"font-size": "0.85em"})
-        self.metrics_pane = pn.pane.HTML("", css_classes=["metrics"], width=430)
-        self.status_pane = pn.pane.HTML("", css_classes=["status"], width=430)
+        self.metrics_pane = pn.pane.HTML("", css_classes=["metrics"], width=370)
+        self.status_pane = pn.pane.HTML("", css_classes=["status"], width=370)
 
         self.map_x = pn.widgets.Select(name="map across")
         self.map_y = pn.widgets.Select(name="map up")
-        self.map_n = pn.widgets.IntSlider(name="points per axis", start=10, end=80, step=5, value=40)
+        self.map_n = pn.widgets.IntSlider(name="points per axis", start=10, end=80, step=5, value=25)
         self.map_button = pn.widgets.Button(name="compute map", button_type="primary")
         self.map_button.on_click(self._on_map_start)
         self.map_progress = pn.indicators.Progress(name="map progress", value=0, max=100, width=300)
@@ -106,7 +106,7 @@ class Explorer:
                                    self.map_text), pn.pane.Bokeh(self.map_view.figure))
         fit_tab = pn.Column(self.file_input, self.profile_text, self.free_select, self.fit_button, self.fit_text)
         side = pn.Column("## drumseg explore", self.scene_select, self.slider_box, self.printed_toggle,
-                         self.printed_note, self.metrics_pane, self.status_pane, self.downloads, width=450)
+                         self.printed_note, self.metrics_pane, self.status_pane, self.downloads, width=380)
         return pn.Row(side, pn.Tabs(("Point", point_tab), ("Map", map_tab), ("Measured profile & fit", fit_tab)))
 
     def _slider(self, name: str) -> pn.widgets.FloatSlider:
@@ -114,7 +114,7 @@ class Explorer:
         if name not in self._all_sliders:
             spec = state.slider_spec(name)
             w = pn.widgets.FloatSlider(name=name, start=spec.start, end=spec.end, step=spec.step, value=spec.value,
-                                       css_classes=[f"slider-{name}"], width=400, format="0[.]00")
+                                       css_classes=[f"slider-{name}"], width=350, format="0[.]00")
             w.param.watch(self._on_slider, "value")
             self._all_sliders[name] = w
         return self._all_sliders[name]

@@ -8,15 +8,16 @@ No bokeh here; :mod:`drumseg.explorer.views` owns the figures.
 
 from __future__ import annotations
 
+import functools
 import math
-from typing import Dict, List
+from typing import Dict, List, Tuple
 
 import numpy as np
 
 from .. import cross_section, plot
 from .state import PointResult
 
-__all__ = ["TILT", "bed", "dead_core", "flowing_layer", "outline", "profiles", "band", "printed_curves",
+__all__ = ["TILT", "bed", "bed_hatch", "geometry_key", "dead_core", "dead_core_edge", "flowing_layer", "outline", "profiles", "band", "printed_curves",
            "measured", "EMPTY_PATCHES"]
 
 #: The drawn cross-section is tilted by a 30 degree repose angle (as the figures' fig_drum).
@@ -34,15 +35,31 @@ def _patches(outlines: List[np.ndarray], values, hatch) -> Dict[str, list]:
             "value": [float(v) for v in values], "hatch": list(hatch)}
 
 
+@functools.lru_cache(maxsize=16)
+def _ring_outlines(rho_edges: Tuple[float, ...], cot_beta: float) -> Tuple[list, list]:
+    """The rings' outlines: they depend on the fill only, so a move of any other slider reuses them."""
+    X, Y = cross_section.ring_outlines(np.array(rho_edges), cot_beta, TILT, n=_ARC_POINTS)
+    return list(X), list(Y)
+
+
+def geometry_key(result: PointResult):
+    """What the drawn outlines depend on (the rings' radii, the chord): equal keys, equal outlines."""
+    sec = result.section
+    return None if sec is None else (tuple(sec.rho_edges), sec.cot_beta)
+
+
 def bed(result: PointResult) -> Dict[str, list]:
     """One patch per streamline ring, valued phi_alpha(+x); hatched ("/") outside the validity band."""
     sec = result.section
     if sec is None:
         return dict(EMPTY_PATCHES)
-    outlines = [cross_section.annulus_outline(sec.rho_edges[i], sec.rho_edges[i + 1], sec.cot_beta, TILT,
-                                              n=_ARC_POINTS) for i in range(sec.resolution)]
-    hatch = ["/" if not v else " " for v in sec.valid_ring]
-    return _patches(outlines, sec.phi_ring, hatch)
+    xs, ys = _ring_outlines(tuple(sec.rho_edges), sec.cot_beta)
+    return {"xs": xs, "ys": ys, "value": [float(v) for v in sec.phi_ring], "hatch": bed_hatch(result)}
+
+
+def bed_hatch(result: PointResult) -> List[str]:
+    """Hatch pattern of each ring: "/" where deposited outside the validity band."""
+    return ["/" if not v else " " for v in result.section.valid_ring]
 
 
 def dead_core(result: PointResult) -> Dict[str, list]:
@@ -52,6 +69,15 @@ def dead_core(result: PointResult) -> Dict[str, list]:
         return dict(EMPTY_PATCHES)
     disk = cross_section.annulus_outline(0.0, -sec.cot_beta, sec.cot_beta, TILT, n=2 * _ARC_POINTS)
     return _patches([disk], [sec.Phi], [" "])
+
+
+def dead_core_edge(result: PointResult) -> Dict[str, np.ndarray]:
+    """The dead core's edge rho = |cot beta| (a circle; drawn dashed), empty without a dead core."""
+    sec = result.section
+    if sec is None or not sec.has_dead_core:
+        return {"x": np.array([]), "y": np.array([])}
+    th = np.linspace(0.0, 2.0 * np.pi, 241)
+    return {"x": -sec.cot_beta * np.cos(th), "y": -sec.cot_beta * np.sin(th)}
 
 
 def flowing_layer(result: PointResult, thickness: float = 0.07) -> Dict[str, list]:

@@ -29,8 +29,9 @@ __all__ = ["Point", "PointResult", "SliderSpec", "scenes", "scene_params", "slid
 
 #: The metrics shown on the page (MODEL.md section 7), in this order.
 METRICS = ("index", "lacey", "phi_core", "phi_wall", "u0", "asymmetry")
-#: Points of the drawn profiles on (-1, 1) (clustered at the ends, :func:`drumseg.default_x`).
-PROFILE_POINTS = 201
+#: The drawn profiles are at solve()'s default points (:func:`drumseg.default_x`): in ODE scenes the
+#: metrics depend on the points asked for at the last digits, and the page shows what solve() gives.
+PROFILE_POINTS = None
 #: Streamline rings of the drawn cross-section.
 RINGS = 60
 
@@ -167,7 +168,7 @@ class PointResult:
     """Everything shown for one point.
 
     ``ok`` False: no solution could be computed (``reason`` says why; the rest is empty).
-    Otherwise ``solution`` is the solve at ``x`` (:data:`PROFILE_POINTS` points), ``section``
+    Otherwise ``solution`` is ``solve(mixture, Phi, drum)`` (its default points), ``section``
     the cross-section's numbers, ``curves``/``curves_note`` the paper's closed forms at that
     point (:func:`drumseg.printed.curves`), ``status_text`` the method, status and message.
     """
@@ -212,7 +213,7 @@ class PointResult:
         return f"method {sol.method}, status {sol.status} ({state}): {sol.message}"
 
 
-def evaluate(point: Point, rings: int = RINGS, points: int = PROFILE_POINTS) -> PointResult:
+def evaluate(point: Point, rings: int = RINGS, points: Optional[int] = PROFILE_POINTS) -> PointResult:
     """Solve ``point`` once and gather what the page shows; never raises for bad values.
 
     Parameters
@@ -220,8 +221,8 @@ def evaluate(point: Point, rings: int = RINGS, points: int = PROFILE_POINTS) -> 
     point : Point
     rings : int
         Streamline rings of the cross-section.
-    points : int
-        Profile points on (-1, 1).
+    points : int, optional
+        Profile points on (-1, 1); default those of ``solve(mixture, Phi, drum)``.
 
     Returns
     -------
@@ -230,7 +231,7 @@ def evaluate(point: Point, rings: int = RINGS, points: int = PROFILE_POINTS) -> 
     try:
         mixture = point.mixture()
         drum = Drum(point.fill)
-        sol = solve(mixture, point.Phi, drum=drum, x=default_x(points))
+        sol = solve(mixture, point.Phi, drum=drum, x=None if points is None else default_x(points))
     except ValueError as exc:  # out of the allowed ranges: the message names the parameter
         return PointResult(point, ok=False, reason=str(exc))
     sec = cross_section.section(sol, rings)

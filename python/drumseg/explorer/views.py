@@ -31,8 +31,10 @@ class DrumView:
 
     def __init__(self):
         self.mapper = colour_mapper()
+        self._key = None  # geometry of the outlines on the page (shapes.geometry_key)
         self.bed = ColumnDataSource(dict(shapes.EMPTY_PATCHES))
         self.core = ColumnDataSource(dict(shapes.EMPTY_PATCHES))
+        self.core_edge = ColumnDataSource({"x": [], "y": []})
         self.layer = ColumnDataSource(dict(shapes.EMPTY_PATCHES))
         self.wall = ColumnDataSource({"x": [], "y": []})
         self.chord = ColumnDataSource({"x": [], "y": []})
@@ -48,8 +50,8 @@ class DrumView:
         f.patches("xs", "ys", source=self.bed, fill_color=fill, line_color=fill, line_width=0.6,
                   hatch_pattern="hatch", hatch_color="white", hatch_alpha=0.55, hatch_scale=8,
                   legend_label="bed (hatched: deposited outside the validity band)")
-        f.patches("xs", "ys", source=self.core, fill_color=fill, line_color="black", line_dash="dashed",
-                  legend_label="dead core (kept at Phi)")
+        f.patches("xs", "ys", source=self.core, fill_color=fill, line_color=fill, legend_label="dead core (kept at Phi)")
+        f.line("x", "y", source=self.core_edge, color="black", line_dash="dashed", line_width=1)
         f.patches("xs", "ys", source=self.layer, fill_color=fill, line_color=fill, line_width=0.6,
                   legend_label="flowing layer (exaggerated)")
         f.line("x", "y", source=self.wall, color="black", line_width=2)
@@ -58,8 +60,21 @@ class DrumView:
         self.figure = f
 
     def update(self, result: PointResult) -> None:
+        key = shapes.geometry_key(result)
+        if key is not None and key == self._key:
+            # same fill: the outlines stay, only the colours (and hatching) move (a small message)
+            n = result.section.resolution
+            self.bed.patch({"value": [(slice(0, n), [float(v) for v in result.section.phi_ring])],
+                            "hatch": [(slice(0, n), shapes.bed_hatch(result))]})
+            self.core.data = shapes.dead_core(result)
+            self.core_edge.data = shapes.dead_core_edge(result)
+            m = len(result.section.u_active)
+            self.layer.patch({"value": [(slice(0, m), [float(v) for v in result.section.u_active])]})
+            return
+        self._key = key
         self.bed.data = shapes.bed(result)
         self.core.data = shapes.dead_core(result)
+        self.core_edge.data = shapes.dead_core_edge(result)
         self.layer.data = shapes.flowing_layer(result)
         lines = shapes.outline(result)
         self.wall.data = lines["wall"]

@@ -1,0 +1,108 @@
+"""How fast does ``drumseg explore`` follow a slider? (and the docs' screenshots)
+
+Two numbers, medians over ``--moves`` slider steps:
+
+- server: ``Explorer.update()`` in this process (evaluate the point: one solve for the
+  profiles, one for the rings, the printed curves; new data for every view);
+- browser: in headless chromium against ``drumseg explore`` on 127.0.0.1, from the keydown on
+  the slider's handle (a keyboard step, as a user's arrow key) to the page showing the new
+  metrics, plus two animation frames (the frame that paints them). The drum's new rings travel
+  in the same server reply as the metrics.
+
+    python3 bench/bench_explore.py [--moves 20] [--screenshots docs/img]
+
+Prints the medians and quartiles; with ``--screenshots DIR`` also writes DIR/explore.png (the
+point tab) and DIR/explore_map.png (the map tab).
+"""
+
+from __future__ import annotations
+
+import argparse
+import pathlib
+import statistics
+import time
+
+from drumseg.explorer import testing as web
+
+#: JS: after the next keydown on arguments[0], wait for the metrics pane to change, then two
+#: animation frames; leave the milliseconds since the keydown in window.__step_ms.
+_TIME_ONE_STEP = """
+window.__step_ms = null;
+const handle = arguments[0], done = (v) => { window.__step_ms = v; };
+const host = window.deep(document, '.metrics');
+let t0 = null;
+handle.addEventListener('keydown', () => { t0 = performance.now(); }, {capture: true, once: true});
+const obs = new MutationObserver(() => {
+  if (t0 === null) return;
+  obs.disconnect();
+  requestAnimationFrame(() => requestAnimationFrame(() => done(performance.now() - t0)));
+});
+obs.observe(host.shadowRoot || host, {subtree: true, childList: true, characterData: true});
+"""
+
+
+def _quartiles(v):
+    q = statistics.quantiles(v, n=4)
+    return f"median {statistics.median(v):.1f} ms (quartiles {q[0]:.1f}, {q[2]:.1f}; n = {len(v)})"
+
+
+def server_side(moves: int) -> list:
+    from drumseg.explorer.app import Explorer
+
+    e = Explorer("surface")
+    out = []
+    for k in range(moves):
+        e.sliders["s"].value = 10.0 + 0.1 * (k + 1)
+        out.append(e.last_update_ms)
+    return out
+
+
+def browser_side(moves: int, screenshots=None) -> list:
+    from selenium.webdriver.common.keys import Keys
+
+    out = []
+    with web.server() as url:
+        driver = web.chromium(1500, 950)
+        try:
+            web.open_page(driver, url)
+            handle = web.slider_handle(driver, "s")
+            for _ in range(moves):
+                driver.execute_script(_TIME_ONE_STEP, handle)   # arm the observer, then press the key
+                handle.send_keys(Keys.ARROW_RIGHT)
+                out.append(float(web.wait_for(driver, "return window.__step_ms", 20)))
+                time.sleep(0.2)
+            if screenshots is not None:
+                _screenshots(driver, pathlib.Path(screenshots))
+        finally:
+            driver.quit()
+    return out
+
+
+def _screenshots(driver, folder: pathlib.Path) -> None:
+    """The point tab of a percolation mixture in a drum filled to 70 % (dead core), and its map."""
+    folder.mkdir(parents=True, exist_ok=True)
+    web.set_model_value(driver, "scene", "percolation")
+    web.wait_for(driver, "return !!window.deep(document, '.slider-p')", 20)
+    web.set_model_value(driver, "Phi", 0.4)
+    web.set_model_value(driver, "fill", 0.7)
+    time.sleep(3)
+    driver.save_screenshot(str(folder / "explore.png"))
+    web.select_tab(driver, "Map")
+    web.set_model_value(driver, "points per axis", 25)
+    web.click_button(driver, "compute map")
+    web.wait_for(driver, "const e = window.deep(document, '#map-text'); return e && e.textContent.includes('done');", 180)
+    time.sleep(2)
+    driver.save_screenshot(str(folder / "explore_map.png"))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--moves", type=int, default=20)
+    ap.add_argument("--screenshots", type=pathlib.Path, default=None)
+    args = ap.parse_args()
+    print("server  Explorer.update():", _quartiles(server_side(args.moves)))
+    print("browser keydown -> new metrics painted:", _quartiles(browser_side(args.moves, args.screenshots)))
+
+
+if __name__ == "__main__":
+    main()

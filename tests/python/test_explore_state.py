@@ -1,0 +1,202 @@
+"""The explorer's computation without a browser: points, exports, shapes, the map job, fits.
+
+Compared with drumseg.solve at the same point (the page must show what solve gives), with
+closed forms (the dead core's value, the band's intervals), and a synthetic profile's truth.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import drumseg
+import drumseg.cross_section
+from drumseg.explorer import fitjob, mapjob, picture, shapes, state
+
+
+def _solve(point):
+    return drumseg.solve(point.mixture(), point.Phi, drum=drumseg.Drum(point.fill))
+
+
+@pytest.mark.parametrize("scene", state.scenes())
+def test_default_points_of_every_scene_equal_solve(scene):
+    point = state.default_point(scene)
+    r = state.evaluate(point)
+    assert r.ok
+    sol = _solve(point)
+    for k in state.METRICS:
+        a, b = r.metrics[k], getattr(sol, k)
+        assert (math.isnan(a) and math.isnan(b)) or a == b, k   # bitwise: the same solve
+    assert r.status_text == f"method {sol.method}, status {sol.status} (success): {sol.message}"
+
+
+def test_out_of_range_is_a_reason_not_an_exception():
+    r = state.evaluate(state.Point("size", {"theta": 1.5}))
+    assert not r.ok and "theta" in r.reason and "(-1, 1)" in r.reason
+    assert r.status_text.startswith("no solution: ")
+    assert all(math.isnan(v) for v in r.metrics.values())
+    assert shapes.bed(r) == shapes.EMPTY_PATCHES and shapes.band(r)["left"] == []
+    assert json.loads(state.point_json(r))["reason"] == r.reason
+    assert state.profile_csv(r).splitlines() == ["x,u_alpha,phi_alpha,F,valid"]
+    assert picture.png(r)[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_no_physical_solution_shows_the_solvers_message():
+    point = state.Point("size", {"theta": 0.5, "gamma_c": 0.1}, Phi=0.5, fill=0.15)
+    r = state.evaluate(point)
+    sol = _solve(point)
+    assert r.ok and sol.status != 0
+    assert sol.message in r.status_text and f"status {sol.status}" in r.status_text
+    assert math.isnan(r.metrics["index"])                # NaN shown as nan, never a blank
+    assert "outside the validity band" in r.band_text
+    out = json.loads(state.point_json(r))                 # NaN -> null, valid JSON
+    assert out["metrics"]["index"] is None and out["status"] == sol.status
+
+
+def test_json_and_csv_exports_carry_the_numbers_exactly():
+    point = state.Point("percolation", {"p": 3.0}, Phi=0.3, fill=0.4)
+    r = state.evaluate(point)
+    sol = drumseg.solve(point.mixture(), 0.3, drum=drumseg.Drum(0.4), x=r.solution.x)
+    out = json.loads(state.point_json(r))
+    assert out["inputs"] == {"scene": "percolation", "params": {"p": 3.0}, "Phi": 0.3, "fill": 0.4}
+    for k, v in sol.metrics().items():
+        assert out["metrics"][k] == v
+    rows = list(csv.reader(io.StringIO(state.profile_csv(r))))
+    assert rows[0] == ["x", "u_alpha", "phi_alpha", "F", "valid"]
+    table = np.array([[float(v) for v in row] for row in rows[1:]])
+    np.testing.assert_array_equal(table[:, 0], sol.x)
+    np.testing.assert_array_equal(table[:, 1], sol.u_alpha)
+    np.testing.assert_array_equal(table[:, 2], sol.phi_alpha)
+    np.testing.assert_array_equal(table[:, 4].astype(bool), sol.valid)
+
+
+def test_shapes_of_the_cross_section():
+    point = state.Point("percolation", {"p": 2.0}, Phi=0.4, fill=0.7)
+    r = state.evaluate(point, rings=20)
+    bed = shapes.bed(r)
+    assert bed["value"] == list(r.section.phi_ring)
+    assert [h == "/" for h in bed["hatch"]] == list(~r.section.valid_ring)
+    core = shapes.dead_core(r)                       # fill > 1/2: a dead core of radius |cot beta| at Phi
+    assert core["value"] == [0.4]
+    c = r.section.cot_beta
+    assert np.hypot(core["xs"][0], core["ys"][0]).max() == pytest.approx(-c, rel=1e-12)
+    assert shapes.dead_core(state.evaluate(point.with_values(fill=0.3), rings=20))["value"] == []
+    # every ring's outline lies between its two streamline radii
+    for i, (xs, ys) in enumerate(zip(bed["xs"], bed["ys"])):
+        rho = np.hypot(xs, ys)
+        assert rho.min() >= r.section.rho_edges[i] - 1e-12 and rho.max() <= r.section.rho_edges[i + 1] + 1e-12
+    assert shapes.flowing_layer(r)["value"] == list(r.section.u_active)
+
+
+def test_band_intervals_cover_exactly_the_invalid_points():
+    r = state.evaluate(state.default_point("surface"))   # s = 10: F leaves (0, 1) towards the ends
+    b = shapes.band(r)
+    x, valid = r.solution.x, r.solution.valid
+    inside = np.array([any(a <= xi <= c for a, c in zip(b["left"], b["right"])) for xi in x])
+    np.testing.assert_array_equal(inside, ~valid)
+
+
+def test_printed_curves_follow_the_point():
+    r = state.evaluate(state.Point("size", {"theta": 0.1, "gamma_c": 0.1}))
+    assert [c.name for c in r.curves] == ["first order", "pert6"]
+    d = shapes.printed_curves(r, "u_alpha")
+    assert d["label"] == [c.label for c in r.curves] and d["dash"] == ["dotted", "dashed"]
+    r = state.evaluate(state.Point("size", {"theta": 0.1}, fill=0.3))
+    assert r.curves == [] and "half-filled" in r.curves_note
+
+
+def test_map_job_equals_solve_point_by_point():
+    point = state.Point("surface", {"s": 5.0}, Phi=0.5, fill=0.4)
+    job = mapjob.MapJob(mapjob.MapSpec(point, "s", "Phi", n=7)).start()
+    job.join(60)
+    assert job.finished and job.error == "" and job.done == job.total == 49
+    for i in range(7):
+        for j in range(7):
+            sol = drumseg.solve(drumseg.Mixture.surface(job.x[j]), job.y[i], drum=drumseg.Drum(0.4))
+            assert job.index[i, j] == sol.index
+
+
+def test_map_spec_rejects_bad_axes():
+    point = state.default_point("surface")
+    with pytest.raises(ValueError, match="must differ"):
+        mapjob.MapSpec(point, "s", "s")
+    with pytest.raises(ValueError, match="parameters of scene"):
+        mapjob.MapSpec(point, "p", "Phi")
+    with pytest.raises(ValueError, match="points per map axis"):
+        mapjob.MapSpec(point, "s", "Phi", n=1)
+
+
+def _profile(tmp_path, p=2.0, sigma=0.01, bins=10, seed=3):
+    """Synthetic measured profile at half fill: bed-area (weight x) bin means of the model plus noise."""
+    import xarray as xr
+
+    edges = np.linspace(0.05, 0.95, bins + 1)
+    t, w = np.polynomial.legendre.leggauss(32)
+    mean = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        x = 0.5 * (hi - lo) * t + 0.5 * (hi + lo)
+        phi = drumseg.solve(drumseg.Mixture.percolation(p), 0.5, x=x).phi_alpha
+        mean.append(np.sum(w * x * phi) / np.sum(w * x))
+    y = np.array(mean) + sigma * np.random.default_rng(seed).standard_normal(bins)
+    ds = xr.Dataset({"phi_alpha": ("x", y), "phi_alpha_err": ("x", np.full(bins, sigma)),
+                     "count": ("x", np.full(bins, 300)), "x_lo": ("x", edges[:-1]), "x_hi": ("x", edges[1:])},
+                    coords={"x": 0.5 * (edges[1:] + edges[:-1])}, attrs={"Phi": 0.5, "fill": 0.5})
+    path = tmp_path / "profile.nc"
+    ds.to_netcdf(path)
+    return path
+
+
+def test_read_profile_checks_the_format(tmp_path):
+    import xarray as xr
+
+    ds = state.read_profile(_profile(tmp_path))
+    assert state.profile_condition(ds) == {"Phi": 0.5, "fill": 0.5}
+    m = shapes.measured(ds)
+    np.testing.assert_array_equal(m["hi"], ds["phi_alpha"].values + ds["phi_alpha_err"].values)
+    np.testing.assert_array_equal(m["lo"], ds["phi_alpha"].values - ds["phi_alpha_err"].values)
+    xr.Dataset({"phi_alpha": ("x", [0.5])}, coords={"x": [0.5]}).to_netcdf(tmp_path / "bad.nc")
+    with pytest.raises(ValueError, match="phi_alpha_err"):
+        state.read_profile(tmp_path / "bad.nc")
+    (tmp_path / "junk.nc").write_text("not netcdf")
+    with pytest.raises(ValueError, match="cannot read"):
+        state.read_profile(tmp_path / "junk.nc")
+
+
+def test_fit_recovers_the_truth_or_says_it_is_not_there(tmp_path, monkeypatch):
+    ds = state.read_profile(_profile(tmp_path))
+    point = state.Point("percolation", {"p": 1.0})            # start away from the truth p = 2
+    monkeypatch.delattr(drumseg, "fit", raising=False)
+    out = fitjob.run_fit(ds, point, ("p",))
+    assert not out.ok and out.text() == fitjob.NOT_AVAILABLE
+    monkeypatch.undo()
+    if not hasattr(drumseg, "fit"):
+        pytest.skip("drumseg.fit does not exist yet")
+    out = fitjob.run_fit(ds, point, ("p",))
+    assert out.ok and out.success, out.message
+    assert abs(out.values["p"] - 2.0) < 4 * out.errors["p"] and 0 < out.errors["p"] < 1
+    moved = fitjob.fitted_point(point, out, ds)
+    assert moved.params["p"] == out.values["p"] and (moved.Phi, moved.fill) == (0.5, 0.5)
+
+
+def test_missing_panel_is_one_line_naming_the_extra():
+    code = ("import sys; sys.modules['panel'] = None; from drumseg.cli import main; "
+            "sys.exit(main(['explore', '--no-browser']))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2
+    assert r.stderr.strip() == "drumseg explore: error: drumseg explore needs panel: pip install 'drumseg[app]'"
+
+
+def test_ring_outlines_are_the_annulus_outlines_of_plot_drum():
+    sec = state.evaluate(state.Point("surface", {"s": 3.0}, fill=0.3), rings=12).section
+    X, Y = drumseg.cross_section.ring_outlines(sec.rho_edges, sec.cot_beta, 0.4, n=30)
+    for i in range(12):
+        o = drumseg.cross_section.annulus_outline(sec.rho_edges[i], sec.rho_edges[i + 1], sec.cot_beta, 0.4, n=30)
+        np.testing.assert_allclose(X[i], o[:, 0], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(Y[i], o[:, 1], rtol=0, atol=1e-15)
