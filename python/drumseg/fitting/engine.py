@@ -206,12 +206,34 @@ def fit(data, scene: str, free=None, fixed: Optional[Mapping[str, float]] = None
     FitResult
     """
     sc = registry.scene(scene)
+    free, fixed, start = _parameters(sc, free, fixed, start)
+    _check_options(nodes, max_nfev)
+    from ..checks import real
+
+    rtol = real(rtol, "rtol", "frac", "requested accuracy of the model")
+    fd = _data(data, free, fixed, start, use)
+    fixed_vals, z0, grid = _values(sc, fd, free, fixed, start)
+    problem = Problem(sc, fd, free, fixed_vals, rtol, nodes)
+    zs = _start_points(problem, z0, grid) if grid else [np.array([z0[n] for n in free])]
+    chi2s = problem.chi2_many(zs)
+    if not np.any(np.isfinite(chi2s)):
+        msg = problem.evaluate(zs[0])[2]
+        return result_at(problem, zs[0], -10, f"the model fails at every start point ({msg}): give start values",
+                         False, J=np.zeros((fd.size, len(free))))
+    problem, opt = _minimise_refined(problem, zs[int(np.argmin(chi2s))], max_nfev)
+    return result_at(problem, opt.x, opt.status, opt.message, opt.status > 0, J=opt.jac)
+
+
+def _parameters(sc, free, fixed, start):
+    """free (names), fixed (dict) and start (dict) checked against the scene; keywords naming a
+    parameter that is not free move to fixed."""
     free = default_free(sc) if free is None else _names(free, "free")
     if not free:
         raise ValueError(f"name the parameters to fit (free=...): scene {sc.name!r} has no required parameter; "
                          f"its parameters are {[p.name for p in sc.all_params]}")
     _check_names(sc, free, "free parameter")
     fixed = dict(fixed or {})
+    start = dict(start)
     _check_names(sc, fixed, "fixed parameter")
     _check_names(sc, start, "parameter")
     both = [n for n in fixed if n in free]
@@ -222,15 +244,19 @@ def fit(data, scene: str, free=None, fixed: Optional[Mapping[str, float]] = None
             if k in fixed:
                 raise ValueError(f"{k!r} is given twice (as fixed= and as a keyword)")
             fixed[k] = start.pop(k)
+    return free, fixed, start
+
+
+def _check_options(nodes, max_nfev) -> None:
     if not (isinstance(nodes, (int, np.integer)) and not isinstance(nodes, bool) and 1 <= nodes <= 64):
         raise ValueError(f"nodes must be an integer in [1, 64] (Gauss-Legendre nodes per bin), got {nodes!r}")
     if not (isinstance(max_nfev, (int, np.integer)) and not isinstance(max_nfev, bool) and max_nfev >= 1):
         raise ValueError(f"max_nfev must be an integer >= 1, got {max_nfev!r}")
-    from ..checks import real
 
-    rtol = real(rtol, "rtol", "frac", "requested accuracy of the model")
 
-    # the data, with Phi and fill overridden where they are given as fixed values
+def _data(data, free, fixed, start, use) -> FitData:
+    """The data, with Phi and fill overridden where they are given as fixed values (popped
+    from ``fixed``) or as start values of free ones."""
     cond = {k: fixed.pop(k) for k in ("Phi", "fill") if k in fixed}
     for k in ("Phi", "fill"):
         if k in free and k in start:
@@ -244,8 +270,12 @@ def fit(data, scene: str, free=None, fixed: Optional[Mapping[str, float]] = None
     if fd.size < len(free):
         raise ValueError(f"too few observations ({fd.size}) for {len(free)} free parameters ({', '.join(free)}): "
                          "give more bins or free fewer parameters")
+    return fd
 
-    # values: fixed ones checked (and defaulted) by the registry, free ones' starts likewise
+
+def _values(sc, fd: FitData, free, fixed, start):
+    """(values of the scene's parameters that are not free, checked and defaulted by the
+    registry; start z of each free one; the free ones to start from the grid)."""
     missing = [p.name for p in sc.params if p.required and p.name not in free and p.name not in fixed]
     if missing:
         raise ValueError(f"scene {sc.name!r} needs a value for {', '.join(missing)}: free it or give fixed=")
@@ -254,14 +284,9 @@ def fit(data, scene: str, free=None, fixed: Optional[Mapping[str, float]] = None
         if p.name in free and p.name not in probe:
             probe[p.name] = p.default if p.default is not None else START_GRID[p.kind][len(START_GRID[p.kind]) // 2]
     checked = sc.check(probe, point=False)
-    for k in ("Phi", "fill"):
-        if k in start:
-            sc.param(k).check_scalar(start[k])
     fixed_vals = {p.name: float(checked[p.name]) for p in sc.params if p.name not in free}
-    z0 = {}
-    grid = []
+    z0, grid = {}, []
     for n in free:
-        kind = sc.param(n).kind
         if n in start:
             v = sc.param(n).check_scalar(start[n])
         elif n in ("Phi", "fill"):
@@ -271,28 +296,26 @@ def fit(data, scene: str, free=None, fixed: Optional[Mapping[str, float]] = None
         else:
             v = float(checked[n])
             grid.append(n)
-        z0[n] = float(to_z(kind, v))
+        z0[n] = float(to_z(sc.param(n).kind, v))
+    return fixed_vals, z0, grid
 
-    problem = Problem(sc, fd, free, fixed_vals, rtol, nodes)
-    zs = _start_points(problem, z0, grid) if grid else [np.array([z0[n] for n in free])]
-    chi2s = problem.chi2_many(zs)
-    if not np.any(np.isfinite(chi2s)):
-        msg = problem.evaluate(zs[0])[2]
-        return result_at(problem, zs[0], -10, f"the model fails at every start point ({msg}): give start values",
-                         False, J=np.zeros((fd.size, len(free))))
-    zstart = zs[int(np.argmin(chi2s))]
+
+def _minimise_refined(problem: Problem, zstart, max_nfev):
+    """Minimise; then recompute the bin means at the best point with twice the nodes, and
+    minimise again from there with them while any bin mean moves by more than QUADRATURE_TOL
+    of its error (a front sharper than a bin), up to NODES_MAX nodes."""
     nfev = 0
     while True:
         opt = minimise(problem, zstart, max_nfev)
-        if not any(sl is not None and sl[2] > 1 for sl in problem.layout.slices) or nodes >= NODES_MAX:
+        nodes = max((sl[2] for sl in problem.layout.slices if sl is not None), default=1)
+        if nodes == 1 or nodes >= NODES_MAX:
             break
-        # the bin means at the best point with twice the nodes: refine where a front needs it
-        finer = Problem(sc, fd, free, fixed_vals, rtol, 2 * nodes)
+        finer = Problem(problem.scene, problem.data, problem.free, problem.fixed, problem.rtol, 2 * nodes)
         a, b = problem.evaluate(opt.x), finer.evaluate(opt.x)
-        if not (a[1] and b[1]) or np.max(np.abs(a[3] - b[3]) / fd.err) <= QUADRATURE_TOL:
+        if not (a[1] and b[1]) or np.max(np.abs(a[3] - b[3]) / problem.err) <= QUADRATURE_TOL:
             nfev += finer.nfev
             break
         nfev += problem.nfev
-        nodes, problem, zstart = 2 * nodes, finer, opt.x
+        problem, zstart = finer, opt.x
     problem.nfev += nfev
-    return result_at(problem, opt.x, opt.status, opt.message, opt.status > 0, J=opt.jac)
+    return problem, opt
