@@ -200,3 +200,20 @@ def test_profile_and_its_index_together():
     assert res.n_data == 7 and res.values["s"] == pytest.approx(4.0, rel=1e-4)
     with pytest.raises(ValueError, match="no 'lacey'"):
         fit(ds, "surface", use="lacey")
+
+
+def test_metrics_table_as_dataset_at_several_fills():
+    import pandas as pd
+    import xarray as xr
+    from drumseg import _core
+
+    fills = np.array([0.3, 0.5, 0.7])
+    mix = _core.Mixture(1, 1, 1, 1, 1, 1, 3.0, 1)
+    sols = [_core.solve(mix, 0.4, f, None, np.zeros(0)) for f in fills]
+    cols = {"fill": fills, "index": [s["index"] for s in sols], "index_err": np.full(3, 0.005),
+            "phi_wall": [s["phi_wall"] for s in sols], "phi_wall_err": np.full(3, 0.005)}
+    ds = xr.Dataset({k: ("run", np.asarray(v)) for k, v in cols.items()}, attrs={"Phi": 0.4})
+    res = fit(ds, "percolation")
+    assert res.values["p"] == pytest.approx(3.0, rel=1e-4) and res.n_data == 6
+    res = fit(pd.DataFrame(cols), "percolation", Phi=0.4, use="index")
+    assert res.values["p"] == pytest.approx(3.0, rel=1e-4) and res.n_data == 3
