@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 import os
-import time
 
 import numpy as np
 import pytest
@@ -27,9 +26,6 @@ except ImportError:  # fail, not skip: the browser tests are part of the suite
 
 from drumseg.explorer import state, testing as web
 
-pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")  # selenium/urllib3 internals, not ours
-
-
 @pytest.fixture(scope="module")
 def page():
     """The page, loaded once for the module (each test starts its scene afresh: :func:`_start`)."""
@@ -38,8 +34,7 @@ def page():
     for exe in (web.CHROMIUM, web.CHROMEDRIVER):
         if not os.access(exe, os.X_OK):
             pytest.fail(f"{exe} is missing: apt-get install chromium chromium-driver (the Makefile's DEBS)")
-    with web.server() as url:
-        driver = web.chromium()
+    with web.server(while_starting=web.chromium) as (url, driver):   # the browser starts beside the server
         try:
             web.open_page(driver, url)
             yield driver
@@ -191,6 +186,7 @@ def test_profile_overlay_and_fit(page, tmp_path):
     web.wait_for(page, "const e = window.deep(document, '#profile-text'); return e && e.textContent.includes('bins');",
                  20)
     # overlaid on the phi profile: the file's points (renderers: band, model, printed, whiskers, points)
+    web.until(lambda: len(web.source_data(page, "phi_alpha_figure", 4, "x")) == ds.sizes["x"], 15, "the overlay")
     np.testing.assert_array_equal(web.source_data(page, "phi_alpha_figure", 4, "x"), ds["x"].values)
     np.testing.assert_array_equal(web.source_data(page, "phi_alpha_figure", 4, "phi_alpha"), ds["phi_alpha"].values)
     web.click_button(page, "Fit")

@@ -19,8 +19,8 @@ def register(subparsers):
 
 
 def run(args) -> int:
-    if not 0 <= args.port <= 65535:
-        raise ValueError(f"--port must be an integer in [0, 65535], got {args.port}")
+    if not 1 <= args.port <= 65535:
+        raise ValueError(f"--port must be an integer in [1, 65535], got {args.port}")
     need("panel", "app", "drumseg explore")
     from ..explorer import state
     from ..explorer.app import serve

@@ -287,7 +287,7 @@ def serve(port: int = 5006, show: bool = True, threaded: bool = False, scene: st
     Parameters
     ----------
     port : int
-        TCP port (0: a free one).
+        TCP port.
     show : bool
         Open the page in the default browser.
     threaded : bool

@@ -53,15 +53,21 @@ def _wait_port(port: int, proc: subprocess.Popen, timeout: float) -> None:
 
 
 @contextlib.contextmanager
-def server(timeout: float = 40.0):
-    """``drumseg explore`` on a free port of 127.0.0.1; yields its URL, stops it afterwards."""
+def server(timeout: float = 40.0, while_starting=None):
+    """``drumseg explore`` on a free port of 127.0.0.1; yields its URL, stops it afterwards.
+
+    ``while_starting()``, if given, runs while the server starts (e.g. start the browser), and
+    the context yields (URL, its result).
+    """
     port = free_port()
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     proc = subprocess.Popen([sys.executable, "-m", "drumseg", "explore", "--port", str(port), "--no-browser"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
     try:
+        extra = while_starting() if while_starting is not None else None
         _wait_port(port, proc, timeout)
-        yield f"http://127.0.0.1:{port}/"
+        url = f"http://127.0.0.1:{port}/"
+        yield url if while_starting is None else (url, extra)
     finally:
         proc.terminate()
         try:
