@@ -217,3 +217,14 @@ def test_metrics_table_as_dataset_at_several_fills():
     assert res.values["p"] == pytest.approx(3.0, rel=1e-4) and res.n_data == 6
     res = fit(pd.DataFrame(cols), "percolation", Phi=0.4, use="index")
     assert res.values["p"] == pytest.approx(3.0, rel=1e-4) and res.n_data == 3
+
+
+@pytest.mark.parametrize("scene, truth, free", [
+    ("percolation", {"p": 3.0}, ("p", "gamma_c")),   # c_a = c_b = gamma_c cancels in phi
+    ("surface", {"s": 3.0}, ("s", "a")),             # equal amplification: phi explicit, a drops out
+])
+def test_a_parameter_the_model_does_not_depend_on_is_reported(scene, truth, free):
+    res = fit(synthetic_profile(scene, truth, bins=8), scene, free=free)
+    assert not res.success
+    assert "do not determine every free parameter" in res.message
+    assert all(math.isinf(e) for e in res.errors.values())

@@ -96,13 +96,20 @@ def minimise(problem: Problem, z0: np.ndarray, max_nfev: int):
                          max_nfev=max_nfev)
 
 
+#: Singular values of the Jacobian below this fraction of the largest are taken as zero: the
+#: finite differences carry the model's error at ~rtol / STEP = 1e-5 of each derivative, so a
+#: parameter that drops out of the model (gamma_c in the percolation scene) leaves a column of
+#: noise at about that level, not an exact zero.
+JAC_RCOND = 1e-6
+
+
 def _covariance(J: np.ndarray) -> Tuple[np.ndarray, bool]:
     """(J^T J)^-1 via the SVD (as curve_fit); (inf matrix, False) when J is rank-deficient."""
     n = J.shape[1]
     if not np.all(np.isfinite(J)):
         return np.full((n, n), np.inf), False
     _, s, vt = np.linalg.svd(J, full_matrices=False)
-    tol = np.finfo(float).eps * max(J.shape) * (s[0] if s.size else 0.0)
+    tol = max(np.finfo(float).eps * max(J.shape), JAC_RCOND) * (s[0] if s.size else 0.0)
     if s.size < n or np.any(s <= tol):
         return np.full((n, n), np.inf), False
     return (vt.T / s ** 2) @ vt, True
