@@ -200,3 +200,38 @@ def test_ring_outlines_are_the_annulus_outlines_of_plot_drum():
         o = drumseg.cross_section.annulus_outline(sec.rho_edges[i], sec.rho_edges[i + 1], sec.cot_beta, 0.4, n=30)
         np.testing.assert_allclose(X[i], o[:, 0], rtol=0, atol=1e-15)
         np.testing.assert_allclose(Y[i], o[:, 1], rtol=0, atol=1e-15)
+
+
+def test_a_session_in_process_views_toggle_exports_and_map_click():
+    """The page's wiring without a browser: sliders -> views, the toggle, exports, a map click."""
+    from types import SimpleNamespace
+
+    from drumseg.explorer.app import Explorer
+
+    e = Explorer("size")
+    e.sliders["gamma_c"].value = 0.1                      # very smooth: pert6 applies at half fill
+    sol = drumseg.solve(drumseg.Mixture.size(0.1, gamma_c=0.1), 0.5)
+    np.testing.assert_array_equal(e.u_view.line.data["y"], sol.u_alpha[np.argsort(sol.x)])
+    assert e.u_view.printed.data["label"] == [c.label for c in e.result.curves] and len(e.result.curves) == 2
+    assert not e.u_view.printed_renderer.visible
+    e.printed_toggle.value = True
+    assert e.u_view.printed_renderer.visible and e.phi_view.printed_renderer.visible
+    # a slider other than fill patches only the colours: the same data as drawing afresh
+    e.sliders["theta"].value = 0.2
+    np.testing.assert_array_equal(e.drum_view.bed.data["value"], shapes.bed(e.result)["value"])   # NaN = NaN
+    assert e.drum_view.bed.data["hatch"] == shapes.bed(e.result)["hatch"]
+    np.testing.assert_array_equal(e.drum_view.layer.data["value"], shapes.flowing_layer(e.result)["value"])
+    e.sliders["fill"].value = 0.7                       # new geometry: the dead core appears
+    assert e.drum_view.core.data["value"] == [0.5] and len(e.drum_view.core_edge.data["x"]) > 0
+    assert json.loads(e._export_json().getvalue())["inputs"]["fill"] == 0.7
+    assert e._export_csv().getvalue().startswith("x,u_alpha,phi_alpha,F,valid\n")
+    assert e._export_png().getvalue()[:8] == b"\x89PNG\r\n\x1a\n"
+    # a map (run here, not polled) and a click on it
+    e.job = mapjob.MapJob(mapjob.MapSpec(e.point, "theta", "Phi", n=5)).start()
+    e.job.join(60)
+    e._on_map_tap(SimpleNamespace(x=0.05, y=0.45))
+    assert (e.point.params["theta"], e.point.Phi) == (0.05, 0.45)
+    assert e.sliders["theta"].value == 0.05 and e.sliders["Phi"].value == 0.45
+    assert e.result.metrics["index"] == drumseg.solve(drumseg.Mixture.size(0.05, gamma_c=0.1), 0.45,
+                                                      drum=drumseg.Drum(0.7)).index
+    assert e.map_view.marker.data == {"x": [0.05], "y": [0.45]}

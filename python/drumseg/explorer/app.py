@@ -35,6 +35,12 @@ def _tagged(id_: str, text: str, pre: bool = False) -> str:
     return f"<{tag} id='{id_}'>{html.escape(text)}</{tag}>"
 
 
+def _widget(cls, label: str, **kwargs):
+    """A Panel widget with its visible label (``label`` in newer Panel, where ``name`` is deprecated)."""
+    key = "label" if "label" in cls.param else "name"
+    return cls(**{key: label}, **kwargs)
+
+
 def _fmt(v: float) -> str:
     """A metric as shown: every digit (repr), so the page equals solve() exactly."""
     return "nan" if isinstance(v, float) and math.isnan(v) else repr(float(v))
@@ -58,33 +64,33 @@ class Explorer:
         self.map_view = MapView()
         self.map_view.figure.on_event(Tap, self._on_map_tap)
 
-        self.scene_select = pn.widgets.Select(name="scene", options=list(state.scenes()), value=scene,
+        self.scene_select = _widget(pn.widgets.Select, "scene", options=list(state.scenes()), value=scene,
                                               css_classes=["scene-select"])
         self.scene_select.param.watch(self._on_scene, "value")
         self._all_sliders: Dict[str, pn.widgets.FloatSlider] = {}
         self.sliders: Dict[str, pn.widgets.FloatSlider] = {}
         self.slider_box = pn.Column()
-        self.printed_toggle = pn.widgets.Checkbox(name="show the paper's closed forms (dashed)", value=False)
+        self.printed_toggle = _widget(pn.widgets.Checkbox, "show the paper's closed forms (dashed)", value=False)
         self.printed_toggle.param.watch(self._on_printed, "value")
         self.printed_note = pn.pane.HTML("", css_classes=["printed-note"], styles={"font-size": "0.85em"})
         self.metrics_pane = pn.pane.HTML("", css_classes=["metrics"], width=370)
         self.status_pane = pn.pane.HTML("", css_classes=["status"], width=370)
 
-        self.map_x = pn.widgets.Select(name="map across")
-        self.map_y = pn.widgets.Select(name="map up")
-        self.map_n = pn.widgets.IntSlider(name="points per axis", start=10, end=80, step=5, value=25)
-        self.map_button = pn.widgets.Button(name="compute map", button_type="primary")
+        self.map_x = _widget(pn.widgets.Select, "map across")
+        self.map_y = _widget(pn.widgets.Select, "map up")
+        self.map_n = _widget(pn.widgets.IntSlider, "points per axis", start=10, end=80, step=5, value=25)
+        self.map_button = _widget(pn.widgets.Button, "compute map")
         self.map_button.on_click(self._on_map_start)
-        self.map_progress = pn.indicators.Progress(name="map progress", value=0, max=100, width=300)
+        self.map_progress = _widget(pn.indicators.Progress, "map progress", value=0, max=100, width=300)
         self.map_text = pn.pane.HTML(_tagged("map-text", "no map yet"), css_classes=["map-status"])
 
-        self.file_input = pn.widgets.FileInput(accept=".nc", name="measured profile (.nc)",
+        self.file_input = _widget(pn.widgets.FileInput, "measured profile (.nc)", accept=".nc",
                                                css_classes=["profile-input"])
         self.file_input.param.watch(self._on_file, "value")
         self.profile_text = pn.pane.HTML(_tagged("profile-text", "no measured profile loaded"),
                                          css_classes=["profile-status"])
-        self.free_select = pn.widgets.MultiChoice(name="free parameters")
-        self.fit_button = pn.widgets.Button(name="Fit", button_type="success", css_classes=["fit-button"])
+        self.free_select = _widget(pn.widgets.MultiChoice, "free parameters")
+        self.fit_button = _widget(pn.widgets.Button, "Fit", css_classes=["fit-button"])
         self.fit_button.on_click(self._on_fit)
         self.fit_text = pn.pane.HTML(_tagged("fit-text", "" if fitjob.fit_available() else fitjob.NOT_AVAILABLE),
                                      css_classes=["fit-result"])
@@ -113,9 +119,9 @@ class Explorer:
         """The one slider of parameter ``name`` (made once, kept across scenes: one widget per name)."""
         if name not in self._all_sliders:
             spec = state.slider_spec(name)
-            w = pn.widgets.FloatSlider(name=name, start=spec.start, end=spec.end, step=spec.step, value=spec.value,
-                                       css_classes=[f"slider-{name}"], width=350, format="0[.]00")
-            w.param.watch(self._on_slider, "value")
+            w = _widget(pn.widgets.FloatSlider, name, start=spec.start, end=spec.end, step=spec.step,
+                        value=spec.value, css_classes=[f"slider-{name}"], width=350, format="0[.]00")
+            w.param.watch(lambda event, name=name: self._on_slider(name, event.new), "value")
             self._all_sliders[name] = w
         return self._all_sliders[name]
 
@@ -175,10 +181,10 @@ class Explorer:
         self._sync_sliders()
         self.update()
 
-    def _on_slider(self, event) -> None:
+    def _on_slider(self, name: str, value: float) -> None:
         if self._syncing:
             return
-        self.point = self.point.with_values(**{event.obj.name: event.new})
+        self.point = self.point.with_values(**{name: value})
         self.update()
 
     def _on_scene(self, event) -> None:
