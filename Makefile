@@ -8,8 +8,16 @@ SOURCES := $(shell find cpp python -type f \( -name '*.cpp' -o -name '*.hpp' -o 
 
 .PHONY: run test deps install ctest pytest sanitize clean
 
+# The shared LAMMPS drum run when it is beside the project, else the 6-snapshot extract in tests/data.
+DEM ?= $(firstword $(wildcard ../shared/data/dem/dump.drum.gz) tests/data/dem_drum_6snap.dump.gz)
+DEM_STEADY ?= $(if $(findstring 6snap,$(DEM)),0,140)
+
 run: install
 	$(PYTHON) -m drumseg figures --out $(OUT)
+	$(PYTHON) -m drumseg measure $(DEM) --drum-radius 40 --rotation ccw --steady-from $(DEM_STEADY) --fraction area \
+	  --out $(OUT)/dem_profile.nc --plot $(OUT)/dem_profile.png
+	$(PYTHON) -m drumseg fit $(OUT)/dem_profile.nc --scene percolation --free p,Phi --json $(OUT)/dem_fit.json \
+	  --plot $(OUT)/dem_fit.png
 
 test: ctest pytest
 
