@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "drumseg/phi_interpolant.hpp"
 #include "drumseg/status.hpp"
 #include "drumseg/variance_table.hpp"
 
@@ -78,7 +79,7 @@ void inject_batch_fault(long index, int kind) {
 
 void solve_batch(const BatchParams& P, const SolveOptions& options, const std::vector<Output>& outputs,
                  double* const* out, int* status, int workers, bool variance_tables,
-                 const BatchControl& control) {
+                 const BatchControl& control, bool phi_tables) {
     Wants wants;
     wants.index = wants.loading = wants.asymmetry = wants.phi_wall = false;
     for (Output o : outputs) {
@@ -99,6 +100,10 @@ void solve_batch(const BatchParams& P, const SolveOptions& options, const std::v
     // one ODE per mixture; points it cannot serve to rtol are solved on their own.
     const bool tables = variance_tables && options.method == Method::automatic && wants.index && !wants.loading &&
                         !wants.asymmetry && !std::any_of(outputs.begin(), outputs.end(), is_profile);
+    // Likewise size/general points from one mixture's interpolant in Phi (phi_interpolant.hpp).
+    const bool interpolants = phi_tables && options.method == Method::automatic && wants.index && !wants.loading &&
+                              !wants.asymmetry && !std::any_of(outputs.begin(), outputs.end(), is_profile);
+    const bool runs = tables || interpolants;
 
     // Blocks of points taken by the threads one at a time: 64 points balance cheap and costly
     // ones; with variance tables a block is a run of points sharing a mixture (up to 1024),
@@ -107,8 +112,8 @@ void solve_batch(const BatchParams& P, const SolveOptions& options, const std::v
     const std::size_t block = 64, run_max = 1024;
     for (std::size_t i = 0; i < P.n; ++i) {
         const std::size_t length = starts.empty() ? 0 : i - starts.back();
-        if (starts.empty() || length == (tables ? run_max : block) ||
-            (tables && !(mixture_at(P, i) == mixture_at(P, i - 1))))
+        if (starts.empty() || length == (runs ? run_max : block) ||
+            (runs && !(mixture_at(P, i) == mixture_at(P, i - 1))))
             starts.push_back(i);
     }
     starts.push_back(P.n);
@@ -143,7 +148,8 @@ void solve_batch(const BatchParams& P, const SolveOptions& options, const std::v
             }
         }
     };
-    auto solve_block = [&](PointSolver& solver, VarianceTables& table_cache, std::size_t begin, std::size_t end) {
+    auto solve_block = [&](PointSolver& solver, VarianceTables& table_cache, PhiInterpolants& phi_cache,
+                           std::size_t begin, std::size_t end) {
         for (std::size_t i = begin; i < end && !stopping(); ++i) {
             maybe_inject_fault(i);
             const Mixture m = mixture_at(P, i);
@@ -153,6 +159,11 @@ void solve_batch(const BatchParams& P, const SolveOptions& options, const std::v
                 if (tables && P.fill[i] == 0.5 && table_cache.metrics(m, P.Phi[i], options.rtol, &tm, &nfev)) {
                     status[i] = STATUS_OK;
                     store(i, &tm, nfev, nullptr);
+                    continue;
+                }
+                if (interpolants && P.fill[i] == 0.5 && phi_cache.metrics(m, P.Phi[i], options, wants.phi_wall, &tm)) {
+                    status[i] = STATUS_OK;
+                    store(i, &tm, 0, nullptr);
                     continue;
                 }
                 const Solution s = solver.solve(m, P.Phi[i], P.fill[i], nullptr, x, profiles ? Wants{} : wants);
@@ -168,10 +179,11 @@ void solve_batch(const BatchParams& P, const SolveOptions& options, const std::v
         try {
             PointSolver solver(options);
             VarianceTables table_cache;
+            PhiInterpolants phi_cache;
             for (;;) {
                 const std::size_t b = next.fetch_add(1);
                 if (b + 1 >= starts.size() || stopping()) break;
-                solve_block(solver, table_cache, starts[b], starts[b + 1]);
+                solve_block(solver, table_cache, phi_cache, starts[b], starts[b + 1]);
             }
         } catch (...) {
             // Not a bad point but a broken run (bad_alloc, GSL allocation): keep the first.

@@ -18,13 +18,18 @@ import numpy as np
 from . import _core, checks
 from .registry import Scene, scene as get_scene
 
-__all__ = ["Grid", "make_grid", "OUTPUTS", "VARIANCE_TABLE_MIN_PHI", "check_method", "check_outputs"]
+__all__ = ["Grid", "make_grid", "OUTPUTS", "VARIANCE_TABLE_MIN_PHI", "PHI_TABLE_MIN_PHI", "check_method",
+           "check_outputs"]
 
 #: Outputs a map can compute (those of ``drumseg._core.output_names()`` with one value per point).
 OUTPUTS: Tuple[str, ...] = tuple(o for o in _core.output_names() if o not in ("u_alpha", "phi_alpha"))
 
 #: Fewest Phi values (on the last axis) for which a map shares one ODE per mixture.
 VARIANCE_TABLE_MIN_PHI = 16
+
+#: Fewest Phi values (on the last axis) for which a size/general map builds one interpolant in Phi
+#: per mixture (docs/methods.md): its nodes cost 65-129 per-point solves, so it pays from ~200 values.
+PHI_TABLE_MIN_PHI = 200
 
 #: Bytes a map keeps per point and output (float64) and for its status (int32).
 _BYTES_PER_OUTPUT, _BYTES_STATUS = 8, 4
@@ -122,6 +127,13 @@ class Grid:
         points share a mixture. A property of the map, not of a chunk: results do not depend on
         chunking."""
         return bool(self.dims) and self.dims[-1] == "Phi" and self.axes[-1].size >= VARIANCE_TABLE_MIN_PHI
+
+    @property
+    def phi_tables(self) -> bool:
+        """Let the core serve size/general points (p = 0) of a mixture from one interpolant in Phi
+        (docs/methods.md): when Phi is the last axis with at least :data:`PHI_TABLE_MIN_PHI` values.
+        A property of the map, not of a chunk: results do not depend on chunking."""
+        return bool(self.dims) and self.dims[-1] == "Phi" and self.axes[-1].size >= PHI_TABLE_MIN_PHI
 
     @property
     def shape(self) -> Tuple[int, ...]:

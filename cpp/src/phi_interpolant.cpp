@@ -1,0 +1,196 @@
+#include "drumseg/phi_interpolant.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "drumseg/numerics.hpp"
+#include "drumseg/status.hpp"
+
+namespace drumseg {
+
+namespace {
+
+// The nodes' own tolerance: their error (a few node rtol) stays well below the interpolant's
+// budget, and their noise sets the floor of the coefficient tail (~ sqrt(n) noise).
+constexpr double NODE_RTOL_FACTOR = 1.0 / 32;
+// Below this rtol the nodes would need tolerances near rounding: points go per point.
+constexpr double RTOL_MIN = 1e-11;
+
+std::atomic<std::size_t> total_evaluations{0};
+
+// Chebyshev coefficients of the values f_j at the Lobatto points s_j = cos(pi j / n).
+std::vector<double> lobatto_coefficients(const std::vector<double>& f) {
+    const std::size_t n = f.size() - 1;
+    std::vector<double> c(n + 1, 0.0);
+    for (std::size_t k = 0; k <= n; ++k) {
+        double sum = 0.0;
+        for (std::size_t j = 0; j <= n; ++j) {
+            const double w = (j == 0 || j == n) ? 0.5 : 1.0;
+            // cos(pi j k / n) with j k reduced mod 2n, so that the argument stays small
+            sum += w * f[j] * std::cos(M_PI * static_cast<double>((j * k) % (2 * n)) / static_cast<double>(n));
+        }
+        c[k] = 2.0 * sum / static_cast<double>(n);
+    }
+    c[0] *= 0.5;
+    c[n] *= 0.5;
+    return c;
+}
+
+double clenshaw(const std::vector<double>& c, double s) {
+    double b1 = 0.0, b2 = 0.0;
+    for (std::size_t k = c.size() - 1; k >= 1; --k) {
+        const double b0 = 2.0 * s * b1 - b2 + c[k];
+        b2 = b1;
+        b1 = b0;
+    }
+    return s * b1 - b2 + c[0];
+}
+
+// The per-point path's exchange of the species' labels (solver.cpp) for p = 0.
+Mixture labels_exchanged(const Mixture& m) {
+    return Mixture{m.g_bb, m.g_ba, m.g_ab, m.g_aa, m.c_b * std::exp(-m.p), m.c_a, m.p, m.a};
+}
+
+}  // namespace
+
+std::size_t phi_interpolant_evaluations() { return total_evaluations.load(); }
+
+bool phi_interpolant_applies(const Closure& closure) {
+    const Mixture& m = closure.mixture();
+    if (closure.equal_amplification() || m.p != 0.0) return false;
+    // Fixed points at the wall: 0, 1 and the root of h(u) = A + B u (closure.cpp, wall_limit).
+    const double A = m.c_b - m.c_a - (m.g_ab - m.g_bb);
+    const double B = -((m.g_aa - m.g_ba) - (m.g_ab - m.g_bb));
+    if (B == 0.0) return A != 0.0;  // h = 0: every u is a fixed point, phi_wall is the profile's own
+    const double u_star = -A / B;
+    if (!(u_star > 0.0 && u_star < 1.0)) return true;
+    // An interior fixed point: only a stable one is reached from both sides whatever u_end.
+    const double d = 1e-3 * std::fmin(u_star, 1.0 - u_star);
+    const ClosurePoint below = closure.at(u_star - d, HUGE_VAL, false, false);
+    const ClosurePoint above = closure.at(u_star + d, HUGE_VAL, false, false);
+    return below.exists && above.exists && (u_star - d) - below.phi > 0.0 && (u_star + d) - above.phi < 0.0;
+}
+
+void half_fill_closed_metrics(const Mixture& m, double Phi, Metrics* out) {
+    // As PointSolver::solve: u0 = Phi (half fill), phi_core = phi(u0, x = 0), phi_wall =
+    // phi at the wall limit; for Phi > 1/2 (p = 0) computed for beta and mapped back.
+    if (m.p == 0.0 && Phi > 0.5) {
+        const Closure c(labels_exchanged(m));
+        const double P = 1.0 - Phi;
+        out->u0 = 1.0 - P;
+        out->phi_core = 1.0 - c.at(P, 0.0).phi;
+        out->phi_wall = 1.0 - c.at(c.wall_limit(P), HUGE_VAL).phi;
+    } else {
+        const Closure c(m);
+        out->u0 = Phi;
+        out->phi_core = c.at(Phi, 0.0).phi;
+        out->phi_wall = c.at(c.wall_limit(Phi), HUGE_VAL).phi;
+    }
+    out->asymmetry = NAN;        // not computed here (the caller asks for none)
+    out->loading_residual = NAN;
+}
+
+PhiInterpolant::PhiInterpolant(const Mixture& m, const SolveOptions& options, bool to_wall)
+    : m_(m), rtol_(options.rtol), to_wall_(to_wall) {
+    const double rtol = options.rtol;
+    Wants wants;
+    wants.index = true;
+    wants.loading = wants.asymmetry = false;
+    wants.phi_wall = to_wall;
+    const std::vector<double> no_x;
+    SolveOptions node = options;
+    node.rtol = rtol * NODE_RTOL_FACTOR;
+    // The ODE's absolute floor on M2 (species.cpp: atol 1e-4, atol = rtol min(Phi, 1-Phi)) is
+    // of the order of M2 itself when index^2 < 1e-4: the per-point index then errs by ~100 rtol
+    // (small theta). The nodes scale atol by the index of a probe at Phi = 1/2 (M2 ~ index^2/4).
+    double atol_factor = 1.0;
+    {
+        const Solution probe = PointSolver(node).solve(m, 0.5, 0.5, nullptr, no_x, wants);
+        nfev_ += probe.nfev;
+        const double idx = probe.metrics.index;
+        if (probe.status != STATUS_OK || !(std::isfinite(idx) && idx > 0.0)) {
+            total_evaluations += nfev_;
+            return;
+        }
+        atol_factor = std::fmin(1.0, 10.0 * idx * idx);
+    }
+    // h at the Lobatto nodes of the finest level, index J = j N_MAX / n; NaN until solved.
+    std::vector<double> h_fine(N_MAX + 1, NAN);
+    const double tol_h = 0.5 * rtol;
+    for (int n = N_FIRST; n <= N_MAX; n *= 2) {
+        const int stride = N_MAX / n;
+        std::vector<double> h(n + 1);
+        for (int j = 0; j <= n; ++j) {
+            double& v = h_fine[j * stride];
+            if (std::isnan(v)) {
+                const double y = L * std::cos(M_PI * j / n);
+                const double Phi = sigmoid(y);
+                node.atol = node.rtol * std::fmin(Phi, 1.0 - Phi) * atol_factor;
+                const Solution s = PointSolver(node).solve(m, Phi, 0.5, nullptr, no_x, wants);
+                nfev_ += s.nfev;
+                const double idx = s.metrics.index;
+                if (s.status != STATUS_OK || !(std::isfinite(idx) && idx > 0.0)) {
+                    total_evaluations += nfev_;
+                    return;  // a node the per-point path cannot serve: no interpolant
+                }
+                v = std::log(idx * idx / (Phi * (1.0 - Phi)));
+            }
+            h[j] = v;
+        }
+        std::vector<double> c = lobatto_coefficients(h);
+        // Error estimate from the coefficients' last quarter, E = 2 sum_{k > 3n/4} |c_k| (the
+        // interpolation error is <= 2 sum_{k > n} |c_k|, and the last quarter bounds that sum
+        // while the coefficients fall by 10x per quarter, i.e. faster than k^-5.7). Accepted
+        // when E <= tol and the coefficients either fell by 10x from the third to the last
+        // quarter or were already below tol in both (the plateau of the nodes' own noise).
+        double third = 0.0, last = 0.0, third_max = 0.0, last_max = 0.0;
+        for (int k = n / 2 + 1; k <= n; ++k) {
+            const double a = std::fabs(c[k]);
+            if (k <= 3 * n / 4) third += a, third_max = std::fmax(third_max, a);
+            else last += a, last_max = std::fmax(last_max, a);
+        }
+        tail_ = 2.0 * last;
+        const bool decays = last_max <= 0.1 * third_max || 2.0 * (third + last) <= tol_h;
+        if (tail_ <= tol_h && decays) {
+            coef_ = std::move(c);
+            usable_ = true;
+            break;
+        }
+    }
+    total_evaluations += nfev_;
+}
+
+bool PhiInterpolant::matches(const Mixture& m, double rtol, bool to_wall) const {
+    return m_ == m && rtol_ == rtol && to_wall_ == to_wall;
+}
+
+bool PhiInterpolant::metrics(double Phi, Metrics* out) const {
+    if (!usable_) return false;
+    const double y = logit(Phi);
+    if (!(std::fabs(y) <= L)) return false;
+    const double h = clenshaw(coef_, y / L);
+    half_fill_closed_metrics(m_, Phi, out);
+    out->index = std::sqrt(std::exp(h) * Phi * (1.0 - Phi));
+    out->lacey = 1.0 - out->index * out->index;
+    return true;
+}
+
+bool PhiInterpolants::metrics(const Mixture& m, double Phi, const SolveOptions& options, bool to_wall,
+                              Metrics* out) {
+    if (!(options.rtol >= RTOL_MIN) || options.atol > 0.0 || options.method != Method::automatic) return false;
+    if (!(Phi > 0.0 && Phi < 1.0) || !(std::fabs(logit(Phi)) <= PhiInterpolant::L)) return false;
+    const Closure closure(m);  // validates
+    if (!phi_interpolant_applies(closure)) return false;
+    PhiInterpolant* table = nullptr;
+    for (auto& t : cache_)
+        if (t->matches(m, options.rtol, to_wall)) table = t.get();
+    if (!table) {
+        auto fresh = std::make_unique<PhiInterpolant>(m, options, to_wall);
+        table = fresh.get();
+        if (cache_.size() < CAPACITY) cache_.push_back(std::move(fresh));
+        else cache_[next_++ % CAPACITY] = std::move(fresh);
+    }
+    return table->metrics(Phi, out);
+}
+
+}  // namespace drumseg
