@@ -57,8 +57,24 @@ std::size_t phi_interpolant_evaluations() { return total_evaluations.load(); }
 
 bool phi_interpolant_applies(const Closure& closure) {
     const Mixture& m = closure.mixture();
-    if (closure.equal_amplification() || m.p != 0.0) return false;
-    // Fixed points at the wall: 0, 1 and the root of h(u) = A + B u (closure.cpp, wall_limit).
+    if (closure.equal_amplification()) return false;
+    if (m.p != 0.0) {
+        // Fixed points at the wall: 0, 1 and the roots of h(u) = c_b - D(u) - c_a e^{pu}
+        // (closure.cpp, wall_limit, which finds them on the same 256 intervals). Only a mixture
+        // without an interior one (h of one sign) has a wall limit that is a closed form of Phi.
+        auto h = [&m](double u) {
+            const double D = (m.g_aa - m.g_ba) * u + (m.g_ab - m.g_bb) * (1.0 - u);
+            return m.c_b - D - m.c_a * std::exp(std::fmin(m.p * u, 700.0));
+        };
+        const double h0 = h(0.0);
+        if (!(h0 != 0.0) || !std::isfinite(h0)) return false;
+        for (int k = 1; k <= 256; ++k) {
+            const double hk = h(k / 256.0);
+            if (!(hk != 0.0 && (hk > 0) == (h0 > 0))) return false;
+        }
+        return true;
+    }
+    // p = 0: h(u) = A + B u is linear.
     const double A = m.c_b - m.c_a - (m.g_ab - m.g_bb);
     const double B = -((m.g_aa - m.g_ba) - (m.g_ab - m.g_bb));
     if (B == 0.0) return A != 0.0;  // h = 0: every u is a fixed point, phi_wall is the profile's own

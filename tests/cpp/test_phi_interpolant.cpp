@@ -89,7 +89,8 @@ TEST_CASE("phi interpolant: index within rtol of an accurate reference, extremes
     // profile leaves [0, 1] for large theta: status 3, tested below), a general mixture.
     std::vector<Mixture> mixtures = {size_mixture(0.01, 1.0),   size_mixture(-0.05, 10.0), size_mixture(0.5, 1.0),
                                      size_mixture(-0.97, 2.0),  size_mixture(0.99, 300.0), size_mixture(0.3, 0.5, 7.0),
-                                     Mixture{2.0, 0.5, 1.5, 1.0, 3.0, 2.0, 0.0, 1.5}};
+                                     Mixture{2.0, 0.5, 1.5, 1.0, 3.0, 2.0, 0.0, 1.5},
+                                     Mixture{1.0, 1.4, 0.6, 1.0, 2.0, 2.0, 1.5, 1.0}};  // general, p = 1.5
     int served = 0, checked = 0;
     for (double rtol : {1e-6, 1e-8, 1e-10}) {
         Columns c;
@@ -168,5 +169,14 @@ TEST_CASE("phi interpolant: applies only where phi_wall is a closed form of Phi"
     CHECK(phi_interpolant_applies(Closure(size_mixture(0.3, 1.0))));
     CHECK_FALSE(phi_interpolant_applies(Closure(Mixture{})));                           // identical
     CHECK_FALSE(phi_interpolant_applies(Closure(Mixture{1, 1, 1, 1, 2, 1, 0, 1})));     // surface
-    CHECK_FALSE(phi_interpolant_applies(Closure(Mixture{1, 1.3, 0.7, 1, 1, 1, 0.5, 1})));  // p != 0
+    CHECK(phi_interpolant_applies(Closure(Mixture{1, 1.3, 0.7, 1, 1, 1, 0.5, 1})));  // h < 0 on [0, 1]
+    // general, p = 0, an interior fixed point u* = 1/2 of the wall's closure: stable (the wall
+    // limit is u* from both sides) applies, unstable (0 below, 1 above) does not
+    const Closure stable(Mixture{2, 1, 1, 1, 2, 2.5, 0, 1}), unstable(Mixture{1, 1, 2, 1, 2.5, 2, 0, 1});
+    CHECK(stable.wall_limit(0.4) == stable.wall_limit(0.6));
+    CHECK(unstable.wall_limit(0.4) != unstable.wall_limit(0.6));
+    CHECK(phi_interpolant_applies(stable));
+    CHECK_FALSE(phi_interpolant_applies(unstable));
+    // p != 0 with an interior root of h = c_b - D - c_a e^{pu}
+    CHECK_FALSE(phi_interpolant_applies(Closure(Mixture{1, 1.2, 0.8, 1, 1, 2, 1.0, 1})));
 }

@@ -63,7 +63,7 @@ struct BatchControl {
 // failure) stops the other threads at their next point and is rethrown here, whatever the
 // thread count. A set cancel flag (control.cancel) throws Cancelled after the threads joined,
 // unless control.poll asked for the stop.
-// phi_tables: serve size/general points of a half-filled drum (p = 0) from one interpolant in
+// phi_tables: serve size/general points of a half-filled drum from one interpolant in
 // Phi per mixture (phi_interpolant.hpp); worth it when a mixture has >= ~200 Phi values.
 void solve_batch(const BatchParams& params, const SolveOptions& options, const std::vector<Output>& outputs,
                  double* const* out, int* status, int workers, bool variance_tables = false,

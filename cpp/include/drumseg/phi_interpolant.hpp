@@ -8,10 +8,12 @@
 // is finite at both ends (B = O(Phi^2) as Phi -> 0 and O((1-Phi)^2) as Phi -> 1) and smooth in
 // y: in Phi itself the departure of u from the unstable end gives terms like (1-Phi)^{1/mu}
 // (an algebraic singularity at Phi = 1), which are e^{-y/mu} in y. h is sampled by the
-// per-point ODE (PointSolver, tolerance rtol/32) on nested Chebyshev-Lobatto nodes
-// y_k = L cos(pi k / n), n = 16, 32, 64, 128, and the degree is doubled until the tail of the
-// Chebyshev coefficients, sum_{n/2 < k <= n} |c_k|, is below rtol/2 (a relative error of
-// rtol/4 on the index). The nodes, and so each point's result, depend only on the mixture,
+// per-point ODE (PointSolver, tolerance rtol/32, its atol scaled down by index^2 where the
+// index is small, so that the nodes' own error stays below the budget) on nested
+// Chebyshev-Lobatto nodes y_k = L cos(pi k / n), n = 16, 32, 64, 128, and the degree is doubled
+// until the error estimate from the coefficients' last quarter, 2 sum_{k > 3n/4} |c_k|, is below
+// rtol/2 (a relative error of rtol/4 on the index) and the coefficients decay
+// (phi_interpolant.cpp). The nodes, and so each point's result, depend only on the mixture,
 // rtol and the requested outputs, never on the other points of a batch or the thread count.
 // Outside |y| <= L, or when the tail does not drop, or when any node fails, the points are
 // solved on their own (the caller's per-point path).
@@ -59,8 +61,9 @@ private:
 };
 
 // Mixtures the interpolant applies to: not equal amplification (those have the variance
-// table or pred8), p = 0, and a wall limit that does not depend on Phi's side of an unstable
-// interior fixed point (so that phi_wall is a closed form of Phi).
+// table or pred8), and a wall limit that does not depend on Phi's side of an unstable
+// interior fixed point (so that phi_wall is a closed form of Phi): for p = 0 none or a stable
+// one, for p != 0 none (h of one sign on 256 intervals).
 bool phi_interpolant_applies(const Closure& closure);
 
 // phi_core and phi_wall of a half-filled drum at Phi computed as the per-point path does
