@@ -147,9 +147,10 @@ bool VarianceTable::variance(double u0, double* B, std::size_t* nfev) {
 }
 
 bool VarianceTables::metrics(const Mixture& m, double Phi, double rtol, Metrics* out, std::size_t* nfev) {
-    // p > 0 only: for p < 0 the closure's layer near u = 1 is below double resolution
-    // (docs/limits.md), where the ODE path's conservation check is needed.
-    if (!(m.p > 0.0 && m.p <= 700.0) || !(Phi > 0.0 && Phi < 1.0)) return false;
+    // p >= 0 only: for p < 0 the closure's layer near u = 1 is below double resolution
+    // (docs/limits.md), where the ODE path's conservation check is needed. p = 0 is the surface
+    // scene (pred8's closed form per point, ~120 quadrature nodes; the table: one short step).
+    if (!(m.p >= 0.0 && m.p <= 700.0) || !(Phi > 0.0 && Phi < 1.0)) return false;
     const Closure closure(m);  // validates
     if (!closure.equal_amplification()) return false;
     const double u_f = closure.wall_limit(Phi);

@@ -71,10 +71,11 @@ TEST_CASE("variance tables give the closed-form metrics and refuse what they can
     CHECK(mt.phi_wall == 0.0);  // p > 0: u -> 0 at the wall
     CHECK(mt.lacey == Approx(1 - mt.index * mt.index).epsilon(1e-15));
     CHECK(nfev < 100);
-    // Not served: p <= 0 (surface and the p < 0 layer), asymmetric closures, Phi next to the
-    // unstable fixed point u = 1 (too stiff to beat the per-point ODE).
+    // Not served: p < 0 (its layer), asymmetric closures, Phi next to the unstable fixed point
+    // u = 1 (too stiff to beat the per-point ODE). The surface scene (p = 0) is served
+    // (test_surface_map_table.cpp holds it to pred8).
     CHECK_FALSE(tables.metrics(percolation(-3.0), 0.3, 1e-8, &mt, &nfev));
-    CHECK_FALSE(tables.metrics(surface(3.0), 0.3, 1e-8, &mt, &nfev));
+    CHECK(tables.metrics(surface(3.0), 0.3, 1e-8, &mt, &nfev));
     CHECK_FALSE(tables.metrics(size_scene(0.1), 0.3, 1e-8, &mt, &nfev));
     CHECK_FALSE(tables.metrics(m, 1 - 1e-6, 1e-8, &mt, &nfev));
 }

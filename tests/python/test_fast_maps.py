@@ -85,3 +85,22 @@ def test_independent_of_chunks_and_threads(size_map):
     for other in (sweep("size", workers=1, **kw), sweep("size", workers=2, chunk_size=97, **kw)):
         for v in ("index", "phi_core", "phi_wall", "nfev", "status"):
             np.testing.assert_array_equal(other[v].values, size_map[v].values)
+
+
+def test_surface_map_through_the_variance_table():
+    """Surface maps (p = 0) through the variance table: within rtol of pred8 (the closed-form path at
+    rtol 1e-12), most points served (their nfev is a few rk8pd steps, the closed form's ~100 or more)."""
+    import drumseg
+
+    s_values, Phi = [0.2, 3.0, 40.0], np.linspace(0.02, 0.98, 17)
+    ds = sweep("surface", s=s_values, Phi=Phi, outputs=("index", "phi_core", "nfev"), rtol=RTOL, progress=False)
+    served = 0
+    for s in s_values:
+        mix = drumseg.Mixture.from_scene("surface", s=s)
+        for P in Phi:
+            pt = ds.sel(s=s, Phi=P)
+            ref = drumseg.solve(mix, float(P), rtol=1e-12, method="closed-form", x=[0.5]).metrics()
+            assert abs(float(pt.index) - ref["index"]) <= RTOL * ref["index"], (s, P, float(pt.index), ref["index"])
+            assert float(pt.phi_core) == pytest.approx(ref["phi_core"], rel=1e-14)
+            served += int(pt.nfev) < 60
+    assert served >= len(s_values) * Phi.size // 2, served

@@ -21,7 +21,9 @@ import xarray as xr
 import drumseg
 
 #: A size-scene map of ~10 s on 2 cores (an ODE per point).
-BIG_MAP = ["map", "size", "--theta=-0.5:0.5:1000", "--Phi", "0.01:0.99:400", "--outputs", "index"]
+# Phi axis below grid.PHI_TABLE_MIN_PHI: every point through the per-point ODE, so that the map
+# still takes well over 3 s (with the Phi interpolant 400,000 size points can finish in ~3 s)
+BIG_MAP = ["map", "size", "--theta=-0.5:0.5:4000", "--Phi", "0.01:0.99:100", "--outputs", "index"]
 
 
 def _start(args, **kw):
