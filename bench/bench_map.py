@@ -46,12 +46,15 @@ from drumseg import sweep
 OUTPUTS = ("index", "phi_core", "phi_wall")
 RTOL = 1e-8
 #: the product owner's targets: wall seconds for a 10^6-point map with 2 threads
-TARGETS = {"surface": 2.0, "percolation": 10.0, "size": 60.0}
+TARGETS = {"surface": 0.5, "percolation": 10.0, "size": 5.0, "size3": 5.0}  # issue 12
 TARGET_SPEEDUP = 1.8
+SWEEP_SCENE = {"size3": "size"}
 
 
 def axes(scene, n):
     Phi = np.linspace(0.01, 0.99, n)
+    if scene == "size3":  # issue 12: size over (theta, gamma_c/gamma_a, Phi), gamma_a = 1
+        return {"theta": np.linspace(-0.5, 0.5, max(1, n // 10)), "gamma_c": np.geomspace(0.5, 50.0, 10), "Phi": Phi}
     first = {"surface": ("s", np.geomspace(1.0, 100.0, n)),
              "percolation": ("p", np.linspace(0.0, 10.0, n)),
              "size": ("theta", np.linspace(-0.5, 0.5, n))}[scene]
@@ -87,14 +90,17 @@ def timed(scene, grid, workers, outputs=OUTPUTS, trace=False):
     if trace:
         tracemalloc.start()
     c0, t0 = cpu_seconds(), time.perf_counter()
-    ds = sweep(scene, outputs=outputs, rtol=RTOL, workers=workers, progress=False, **grid)
+    e0 = drumseg._core.phi_interpolant_evaluations()
+    ds = sweep(SWEEP_SCENE.get(scene, scene), outputs=outputs, rtol=RTOL, workers=workers, progress=False, **grid)
     wall, cpu = time.perf_counter() - t0, cpu_seconds() - c0
+    table_evals = drumseg._core.phi_interpolant_evaluations() - e0
     peak = None
     if trace:
         peak = tracemalloc.get_traced_memory()[1]
         tracemalloc.stop()
     failed = int((ds.status.values < 0).sum())
     return {"wall": wall, "cpu": cpu, "load_before": load0, "load_after": os.getloadavg()[0],
+            "table_evals": table_evals,
             "failed": failed, "tracemalloc_peak_mb": None if peak is None else peak / 2**20,
             "outputs_mb": sum(v.nbytes for v in ds.data_vars.values()) / 2**20}, ds
 
@@ -106,15 +112,17 @@ def med(xs):
 def bench_scene(scene, n, m, repeats, budget, log, full=True):
     grid = axes(scene, n)
     N = npoints(grid)
-    sweep(scene, outputs=OUTPUTS, progress=False, **subgrid(grid, 8))  # warm-up
+    sweep(SWEEP_SCENE.get(scene, scene), outputs=OUTPUTS, progress=False, **subgrid(grid, 8))  # warm-up
     res = {"scene": scene, "points": N, "grid": {k: [float(v[0]), float(v[-1]), int(v.size)] for k, v in grid.items()}}
 
     # work per point on the sub-grid (nfev), both thread counts give the same nfev
     sub = subgrid(grid, m)
     r, ds = timed(scene, sub, 2, outputs=OUTPUTS + ("nfev",))
     nf = ds.nfev.values.ravel().astype(float)
-    res["nfev"] = {"mean": float(nf.mean()), "median": float(np.median(nf)), "p99": float(np.percentile(nf, 99)),
-                   "max": float(nf.max()), "cpu_ns_per_eval": r["cpu"] / nf.sum() * 1e9}
+    # the work per point includes the Phi interpolants' nodes (their points report nfev 0)
+    res["nfev"] = {"mean": float((nf.sum() + r["table_evals"]) / nf.size), "points_own_mean": float(nf.mean()),
+                   "median": float(np.median(nf)), "p99": float(np.percentile(nf, 99)),
+                   "max": float(nf.max()), "cpu_ns_per_eval": r["cpu"] / (nf.sum() + r["table_evals"]) * 1e9}
 
     # full map, 2 threads: median over repeats while cheap
     runs = []
@@ -159,6 +167,44 @@ def bench_scene(scene, n, m, repeats, budget, log, full=True):
     log(f"  {scene}: sub-grid {Ns} pts: 1 thread {w1:.2f} s, 2 threads {w2:.2f} s, speed-up {w1 / w2:.2f}")
     res["maxrss_mb_after"] = maxrss_mb()
     return res
+
+
+def compare_phi_tables(scene, n, repeats, log):
+    """The full map with the Phi interpolant and without it (grid.PHI_TABLE_MIN_PHI raised), interleaved
+    in this process: wall, CPU per point, work per point (nodes included) and the largest relative
+    difference of the index between the two."""
+    import drumseg.grid as dgrid
+
+    grid = axes(scene, n)
+    N = npoints(grid)
+    outs = OUTPUTS + ("nfev",)
+    keep = dgrid.PHI_TABLE_MIN_PHI
+    runs = {"on": [], "off": []}
+    idx = {}
+    try:
+        for _ in range(repeats):
+            for mode in ("on", "off"):
+                dgrid.PHI_TABLE_MIN_PHI = keep if mode == "on" else 1 << 62
+                r, ds = timed(scene, grid, 2, outputs=outs)
+                nf = ds.nfev.values.astype(float)
+                r["evals_per_point"] = float((nf[nf >= 0].sum() + r["table_evals"]) / N)
+                r["served"] = int((nf == 0).sum())
+                runs[mode].append(r)
+                idx[mode] = ds.index.values
+                log(f"  {scene} phi tables {mode}: {r['wall']:.2f} s wall, {r['cpu'] / N * 1e6:.2f} cpu us/pt, "
+                    f"{r['evals_per_point']:.0f} evals/pt, served {r['served']}, failed {r['failed']}, "
+                    f"load {r['load_before']:.2f}->{r['load_after']:.2f}")
+    finally:
+        dgrid.PHI_TABLE_MIN_PHI = keep
+    both = np.isfinite(idx["on"]) & np.isfinite(idx["off"])
+    out = {"scene": scene, "points": N, "grid": {k: [float(v[0]), float(v[-1]), int(v.size)] for k, v in grid.items()},
+           "max_rel_diff_index": float(np.max(np.abs(idx["on"][both] / idx["off"][both] - 1))) if both.any() else None}
+    for mode, rs in runs.items():
+        out[mode] = {"runs": rs, "median_wall": med([x["wall"] for x in rs]),
+                     "cpu_us_per_point": med([x["cpu"] for x in rs]) / N * 1e6,
+                     "evals_per_point": med([x["evals_per_point"] for x in rs]), "served": rs[0]["served"],
+                     "failed": rs[0]["failed"]}
+    return out
 
 
 def uptime():
@@ -211,6 +257,8 @@ def main(argv=None):
     ap.add_argument("--json", default=None, help="write all figures to this JSON file")
     ap.add_argument("--memory", action="store_true",
                     help="only the memory check: a 10^7-point map of the identical scene")
+    ap.add_argument("--compare-phi-tables", action="store_true",
+                    help="only full maps with and without the Phi interpolant (size scenes), interleaved")
     ap.add_argument("--speedup-only", action="store_true",
                     help="only the 1 vs 2 thread sub-grid runs and nfev (no full maps)")
     a = ap.parse_args(argv)
@@ -230,6 +278,25 @@ def main(argv=None):
             "machine": platform.machine(), "cpus": os.cpu_count(), "uptime_start": uptime(),
             "maxrss_mb_after_imports": maxrss_mb(), "rtol": RTOL, "outputs": list(OUTPUTS), "fill": 0.5}
     log(f"drumseg {info['drumseg_version']}, {info['cpus']} cpus; {info['uptime_start']}")
+    if a.compare_phi_tables:
+        rows = [compare_phi_tables(sc.strip(), a.n, a.repeats, log) for sc in a.scenes.split(",")]
+        print(f"\n{info['command']}\nstart: {info['uptime_start']}\nend:   {uptime()}")
+        print(f"{'scene':8s} {'points':>8s} {'mode':>4s} {'wall 2t':>8s} {'cpu us/pt':>9s} {'evals/pt':>8s} {'served':>8s} "
+              f"{'failed':>6s}")
+        for r in rows:
+            for mode in ("off", "on"):
+                m = r[mode]
+                print(f"{r['scene']:8s} {r['points']:8d} {mode:>4s} {m['median_wall']:7.2f}s {m['cpu_us_per_point']:9.2f} "
+                      f"{m['evals_per_point']:8.0f} {m['served']:8d} {m['failed']:6d}")
+            print(f"{r['scene']}: wall off/on {r['off']['median_wall'] / r['on']['median_wall']:.2f}, cpu off/on "
+                  f"{r['off']['cpu_us_per_point'] / r['on']['cpu_us_per_point']:.2f}, evals off/on "
+                  f"{r['off']['evals_per_point'] / r['on']['evals_per_point']:.2f}; max |index_on/index_off - 1| = "
+                  f"{r['max_rel_diff_index']:.2e}; runs: " + ", ".join(f"{x['wall']:.2f}/{y['wall']:.2f}" for x, y in
+                                                                      zip(r['on']['runs'], r['off']['runs'])))
+        if a.json:
+            with open(a.json, "w") as fh:
+                json.dump({"info": info, "compare": rows}, fh, indent=1)
+        return 0
     results = []
     for scene in a.scenes.split(","):
         results.append(bench_scene(scene.strip(), a.n, a.m, a.repeats, a.budget, log, full=not a.speedup_only))
