@@ -6,8 +6,9 @@ Two numbers, medians over ``--moves`` slider steps:
   profiles, one for the rings, the printed curves; new data for every view);
 - browser: in headless chromium against ``drumseg explore`` on 127.0.0.1, from the keydown on
   the slider's handle (a keyboard step, as a user's arrow key) to the page showing the new
-  metrics, plus two animation frames (the frame that paints them). The drum's new rings travel
-  in the same server reply as the metrics.
+  metrics, plus two animation frames (the frame that paints them). The server sends every
+  change of one move in one message (``pn.io.hold``), so that frame also paints the drum's
+  new colours and the profiles.
 
     python3 bench/bench_explore.py [--moves 20] [--screenshots docs/img]
 
@@ -41,6 +42,19 @@ obs.observe(host.shadowRoot || host, {subtree: true, childList: true, characterD
 """
 
 
+#: JS: as _TIME_ONE_STEP, but also when the drum's bed data is applied in the browser
+#: (window.__t.bed) and the frame after it (window.__t.paint), from the keydown.
+_TIME_PARTS = """
+window.__t = {};
+const handle = arguments[0];
+handle.addEventListener('keydown', () => { window.__t.key = performance.now(); }, {capture: true, once: true});
+const src = Bokeh.documents[0].get_model_by_name('drum_figure').renderers[0].data_source;
+const applied = () => { if (window.__t.bed || !window.__t.key) return; window.__t.bed = performance.now();
+  requestAnimationFrame(() => requestAnimationFrame(() => { window.__t.paint = performance.now(); })); };
+src.patching.connect(applied); src.change.connect(applied);
+"""
+
+
 def _quartiles(v):
     q = statistics.quantiles(v, n=4)
     return f"median {statistics.median(v):.1f} ms (quartiles {q[0]:.1f}, {q[2]:.1f}; n = {len(v)})"
@@ -71,6 +85,15 @@ def browser_side(moves: int, screenshots=None) -> list:
                 handle.send_keys(Keys.ARROW_RIGHT)
                 out.append(float(web.wait_for(driver, "return window.__step_ms", 20)))
                 time.sleep(0.2)
+            parts = []
+            for _ in range(moves):
+                driver.execute_script(_TIME_PARTS, handle)
+                handle.send_keys(Keys.ARROW_RIGHT)
+                t = web.wait_for(driver, "return window.__t.paint && window.__t", 20)
+                parts.append((t["bed"] - t["key"], t["paint"] - t["bed"]))
+                time.sleep(0.2)
+            print("browser keydown -> drum data applied:", _quartiles([p[0] for p in parts]))
+            print("browser drum data applied -> next paint:", _quartiles([p[1] for p in parts]))
             if screenshots is not None:
                 _screenshots(driver, pathlib.Path(screenshots))
         finally:

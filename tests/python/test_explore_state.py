@@ -81,17 +81,28 @@ def test_shapes_of_the_cross_section():
     point = state.Point("percolation", {"p": 2.0}, Phi=0.4, fill=0.7)
     r = state.evaluate(point, rings=20)
     bed = shapes.bed(r)
-    assert bed["value"] == list(r.section.phi_ring)
-    assert [h == "/" for h in bed["hatch"]] == list(~r.section.valid_ring)
+    assert bed["value"] == list(r.section.phi_ring[::-1])      # drawn outermost first
+    # the hatched band: one outline per run of rings deposited outside 0 < F < 1, covering exactly them
+    band = shapes.validity_band(r)
+    runs = drumseg.cross_section.invalid_runs(r.section.valid_ring)
+    assert len(band["xs"]) == len(runs) > 0
+    for (i, j), xs, ys in zip(runs, band["xs"], band["ys"]):
+        rho = np.hypot(xs, ys)
+        assert rho.min() == pytest.approx(r.section.rho_edges[i], rel=1e-12)
+        assert rho.max() == pytest.approx(r.section.rho_edges[j + 1], rel=1e-12)
     core = shapes.dead_core(r)                       # fill > 1/2: a dead core of radius |cot beta| at Phi
     assert core["value"] == [0.4]
     c = r.section.cot_beta
     assert np.hypot(core["xs"][0], core["ys"][0]).max() == pytest.approx(-c, rel=1e-12)
     assert shapes.dead_core(state.evaluate(point.with_values(fill=0.3), rings=20))["value"] == []
-    # every ring's outline lies between its two streamline radii
-    for i, (xs, ys) in enumerate(zip(bed["xs"], bed["ys"])):
-        rho = np.hypot(xs, ys)
-        assert rho.min() >= r.section.rho_edges[i] - 1e-12 and rho.max() <= r.section.rho_edges[i + 1] + 1e-12
+    # ring k (outermost first) is the bed inside its outer streamline: its arc at that radius,
+    # its ends on the chord y = -cot(beta) (untilted frame)
+    outer = r.section.rho_edges[1:][::-1]
+    ct, st = math.cos(shapes.TILT), math.sin(shapes.TILT)
+    for k, (xs, ys) in enumerate(zip(bed["xs"], bed["ys"])):
+        np.testing.assert_allclose(np.hypot(xs, ys), outer[k], rtol=1e-12)
+        y0 = st * xs[[0, -1]] + ct * ys[[0, -1]]
+        np.testing.assert_allclose(y0, -c, atol=1e-12)
     assert shapes.flowing_layer(r)["value"] == list(r.section.u_active)
 
 
@@ -219,7 +230,7 @@ def test_a_session_in_process_views_toggle_exports_and_map_click():
     # a slider other than fill patches only the colours: the same data as drawing afresh
     e.sliders["theta"].value = 0.2
     np.testing.assert_array_equal(e.drum_view.bed.data["value"], shapes.bed(e.result)["value"])   # NaN = NaN
-    assert e.drum_view.bed.data["hatch"] == shapes.bed(e.result)["hatch"]
+    assert len(e.drum_view.band.data["xs"]) == len(shapes.validity_band(e.result)["xs"])
     np.testing.assert_array_equal(e.drum_view.layer.data["value"], shapes.flowing_layer(e.result)["value"])
     e.sliders["fill"].value = 0.7                       # new geometry: the dead core appears
     assert e.drum_view.core.data["value"] == [0.5] and len(e.drum_view.core_edge.data["x"]) > 0

@@ -152,14 +152,15 @@ class Explorer:
         """Evaluate the current point and redraw everything that depends on it."""
         t0 = time.perf_counter()
         self.result = state.evaluate(self.point)
-        for view in (self.drum_view, self.u_view, self.phi_view):
-            view.update(self.result)
-        self.metrics_pane.object = self._metrics_html()
-        self.status_pane.object = self._status_html()
-        note = self.result.curves_note or ("; ".join(c.label for c in self.result.curves))
-        self.printed_note.object = html.escape(f"closed forms: {note}")
-        if self.job is not None:
-            self._mark_map()
+        with pn.io.hold():  # one message to the browser for all the changes, not one per property
+            for view in (self.drum_view, self.u_view, self.phi_view):
+                view.update(self.result)
+            self.metrics_pane.object = self._metrics_html()
+            self.status_pane.object = self._status_html()
+            note = self.result.curves_note or ("; ".join(c.label for c in self.result.curves))
+            self.printed_note.object = html.escape(f"closed forms: {note}")
+            if self.job is not None:
+                self._mark_map()
         self.last_update_ms = 1e3 * (time.perf_counter() - t0)
 
     def _metrics_html(self) -> str:

@@ -17,7 +17,7 @@ import numpy as np
 from .. import cross_section, plot
 from .state import PointResult
 
-__all__ = ["TILT", "bed", "bed_hatch", "geometry_key", "dead_core", "dead_core_edge", "flowing_layer", "outline", "profiles", "band", "printed_curves",
+__all__ = ["TILT", "bed", "bed_values", "validity_band", "geometry_key", "dead_core", "dead_core_edge", "flowing_layer", "outline", "profiles", "band", "printed_curves",
            "measured", "EMPTY_PATCHES"]
 
 #: The drawn cross-section is tilted by a 30 degree repose angle (as the figures' fig_drum).
@@ -27,18 +27,25 @@ _ARC_POINTS = 48
 #: Height of the validity band's shading in the profile plots.
 _BAND_BOTTOM, _BAND_TOP = -0.05, 1.05
 
-EMPTY_PATCHES: Dict[str, list] = {"xs": [], "ys": [], "value": [], "hatch": []}
+EMPTY_PATCHES: Dict[str, list] = {"xs": [], "ys": [], "value": []}
 
 
-def _patches(outlines: List[np.ndarray], values, hatch) -> Dict[str, list]:
-    return {"xs": [o[:, 0] for o in outlines], "ys": [o[:, 1] for o in outlines],
-            "value": [float(v) for v in values], "hatch": list(hatch)}
+def _patches(outlines: List[np.ndarray], values) -> Dict[str, list]:
+    return {"xs": [o[:, 0] for o in outlines], "ys": [o[:, 1] for o in outlines], "value": [float(v) for v in values]}
 
 
 @functools.lru_cache(maxsize=16)
-def _ring_outlines(rho_edges: Tuple[float, ...], cot_beta: float) -> Tuple[list, list]:
-    """The rings' outlines: they depend on the fill only, so a move of any other slider reuses them."""
-    X, Y = cross_section.ring_outlines(np.array(rho_edges), cot_beta, TILT, n=_ARC_POINTS)
+def _bed_discs(rho_edges: Tuple[float, ...], cot_beta: float) -> Tuple[list, list]:
+    """For each ring, outermost first, the bed inside its outer streamline (the arc, closed by the chord).
+
+    Drawn in this order each ring covers the inner part of the one before, so the picture shows
+    the rings with no hairline seams between neighbours and no outlines to stroke. The outlines
+    depend on the fill only, so a move of any other slider reuses them.
+    """
+    rho = np.asarray(rho_edges[1:], float)[::-1]
+    s = np.linspace(-1.0, 1.0, 2 * _ARC_POINTS)
+    ang = -0.5 * np.pi + s[None, :] * cross_section.half_arc(rho, cot_beta)[:, None]
+    X, Y = cross_section.rotate(rho[:, None] * np.cos(ang), rho[:, None] * np.sin(ang), TILT)
     return list(X), list(Y)
 
 
@@ -48,18 +55,29 @@ def geometry_key(result: PointResult):
     return None if sec is None else (tuple(sec.rho_edges), sec.cot_beta)
 
 
+def bed_values(result: PointResult) -> List[float]:
+    """phi_alpha(+x) of each ring in the drawing order of :func:`bed` (outermost first)."""
+    return [float(v) for v in result.section.phi_ring[::-1]]
+
+
 def bed(result: PointResult) -> Dict[str, list]:
-    """One patch per streamline ring, valued phi_alpha(+x); hatched ("/") outside the validity band."""
+    """The circulating bed: one patch per streamline ring (outermost first), valued phi_alpha(+x)."""
     sec = result.section
     if sec is None:
         return dict(EMPTY_PATCHES)
-    xs, ys = _ring_outlines(tuple(sec.rho_edges), sec.cot_beta)
-    return {"xs": xs, "ys": ys, "value": [float(v) for v in sec.phi_ring], "hatch": bed_hatch(result)}
+    xs, ys = _bed_discs(tuple(sec.rho_edges), sec.cot_beta)
+    return {"xs": xs, "ys": ys, "value": bed_values(result)}
 
 
-def bed_hatch(result: PointResult) -> List[str]:
-    """Hatch pattern of each ring: "/" where deposited outside the validity band."""
-    return ["/" if not v else " " for v in result.section.valid_ring]
+def validity_band(result: PointResult) -> Dict[str, list]:
+    """One outline per run of rings deposited outside the validity band 0 < F < 1 (hatched on the
+    page), as :func:`drumseg.plot.draw_validity_band` hatches them."""
+    sec = result.section
+    if sec is None:
+        return {"xs": [], "ys": []}
+    outlines = [cross_section.annulus_outline(sec.rho_edges[i], sec.rho_edges[j + 1], sec.cot_beta, TILT,
+                                              n=_ARC_POINTS) for i, j in cross_section.invalid_runs(sec.valid_ring)]
+    return {"xs": [o[:, 0] for o in outlines], "ys": [o[:, 1] for o in outlines]}
 
 
 def dead_core(result: PointResult) -> Dict[str, list]:
@@ -68,7 +86,7 @@ def dead_core(result: PointResult) -> Dict[str, list]:
     if sec is None or not sec.has_dead_core:
         return dict(EMPTY_PATCHES)
     disk = cross_section.annulus_outline(0.0, -sec.cot_beta, sec.cot_beta, TILT, n=2 * _ARC_POINTS)
-    return _patches([disk], [sec.Phi], [" "])
+    return _patches([disk], [sec.Phi])
 
 
 def dead_core_edge(result: PointResult) -> Dict[str, np.ndarray]:
@@ -92,7 +110,7 @@ def flowing_layer(result: PointResult, thickness: float = 0.07) -> Dict[str, lis
         X = np.array([xa[k], xa[k + 1], xa[k + 1], xa[k]])
         Y = np.array([-sec.cot_beta, -sec.cot_beta, top[k + 1], top[k]])
         outlines.append(np.column_stack(cross_section.rotate(X, Y, TILT)))
-    return _patches(outlines, sec.u_active, [" "] * len(outlines))
+    return _patches(outlines, sec.u_active)
 
 
 def outline(result: PointResult) -> Dict[str, Dict[str, np.ndarray]]:

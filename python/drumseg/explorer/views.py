@@ -25,6 +25,23 @@ def colour_mapper() -> LinearColorMapper:
     return LinearColorMapper(palette=Viridis256, low=0.0, high=1.0, nan_color=_NAN_GREY)
 
 
+def _same(a, b) -> bool:
+    """Equal columns (lists or arrays, NaN equal to NaN)."""
+    try:
+        return len(a) == len(b) and all(np.array_equal(np.asarray(u, float), np.asarray(v, float), equal_nan=True)
+                                        if not isinstance(u, str) else u == v for u, v in zip(a, b))
+    except (TypeError, ValueError):
+        return False
+
+
+def _replace(source: ColumnDataSource, data: dict) -> None:
+    """source.data = data, unless nothing changed (every assignment makes the browser redraw the figure)."""
+    old = source.data
+    if set(old) == set(data) and all(_same(old[k], data[k]) for k in data):
+        return
+    source.data = data
+
+
 class DrumView:
     """The cross-section coloured by bed composition per streamline, with the flowing layer,
     the dead core (dashed outline) and the validity band (hatched)."""
@@ -33,6 +50,7 @@ class DrumView:
         self.mapper = colour_mapper()
         self._key = None  # geometry of the outlines on the page (shapes.geometry_key)
         self.bed = ColumnDataSource(dict(shapes.EMPTY_PATCHES))
+        self.band = ColumnDataSource({"xs": [], "ys": []})
         self.core = ColumnDataSource(dict(shapes.EMPTY_PATCHES))
         self.core_edge = ColumnDataSource({"x": [], "y": []})
         self.layer = ColumnDataSource(dict(shapes.EMPTY_PATCHES))
@@ -46,13 +64,14 @@ class DrumView:
         f.add_layout(Legend(label_text_font_size="8pt"), "below")
         f.grid.visible = False
         fill = {"field": "value", "transform": self.mapper}
-        # outline in the fill colour: no hairline seams between neighbouring rings
-        f.patches("xs", "ys", source=self.bed, fill_color=fill, line_color=fill, line_width=0.6,
-                  hatch_pattern="hatch", hatch_color="white", hatch_alpha=0.55, hatch_scale=8,
-                  legend_label="bed (hatched: deposited outside the validity band)")
+        # no strokes and few hatched polygons: what a browser paints slowly (a move is one paint)
+        f.patches("xs", "ys", source=self.bed, fill_color=fill, line_color=None, legend_label="bed")
+        f.patches("xs", "ys", source=self.band, fill_alpha=0.0, line_color=None, hatch_pattern="/",
+                  hatch_color="black", hatch_alpha=0.45, hatch_scale=8,
+                  legend_label="deposited outside the validity band (hatched)")
         f.patches("xs", "ys", source=self.core, fill_color=fill, line_color=fill, legend_label="dead core (kept at Phi)")
         f.line("x", "y", source=self.core_edge, color="black", line_dash="dashed", line_width=1)
-        f.patches("xs", "ys", source=self.layer, fill_color=fill, line_color=fill, line_width=0.6,
+        f.patches("xs", "ys", source=self.layer, fill_color=fill, line_color=None,
                   legend_label="flowing layer (exaggerated)")
         f.line("x", "y", source=self.wall, color="black", line_width=2)
         f.line("x", "y", source=self.chord, color="black", line_width=1)
@@ -62,17 +81,18 @@ class DrumView:
     def update(self, result: PointResult) -> None:
         key = shapes.geometry_key(result)
         if key is not None and key == self._key:
-            # same fill: the outlines stay, only the colours (and hatching) move (a small message)
+            # same fill: the outlines stay, only the colours (and the band) move (a small message)
             n = result.section.resolution
-            self.bed.patch({"value": [(slice(0, n), [float(v) for v in result.section.phi_ring])],
-                            "hatch": [(slice(0, n), shapes.bed_hatch(result))]})
-            self.core.data = shapes.dead_core(result)
-            self.core_edge.data = shapes.dead_core_edge(result)
+            self.bed.patch({"value": [(slice(0, n), shapes.bed_values(result))]})
+            _replace(self.band, shapes.validity_band(result))
+            _replace(self.core, shapes.dead_core(result))
+            _replace(self.core_edge, shapes.dead_core_edge(result))
             m = len(result.section.u_active)
             self.layer.patch({"value": [(slice(0, m), [float(v) for v in result.section.u_active])]})
             return
         self._key = key
         self.bed.data = shapes.bed(result)
+        self.band.data = shapes.validity_band(result)
         self.core.data = shapes.dead_core(result)
         self.core_edge.data = shapes.dead_core_edge(result)
         self.layer.data = shapes.flowing_layer(result)
@@ -114,8 +134,8 @@ class ProfileView:
     def update(self, result: PointResult) -> None:
         prof = shapes.profiles(result)
         self.line.data = {"x": prof["x"], "y": prof[self.quantity]}
-        self.band.data = shapes.band(result)
-        self.printed.data = shapes.printed_curves(result, self.quantity)
+        _replace(self.band, shapes.band(result))
+        _replace(self.printed, shapes.printed_curves(result, self.quantity))
 
     def show_printed(self, on: bool) -> None:
         self.printed_renderer.visible = bool(on)
