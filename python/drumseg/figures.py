@@ -312,8 +312,9 @@ def fig_drum(cases: Sequence[Tuple[Mixture, float]] = DRUM_CASES, tilt: float = 
 def fig_map(n_s: int = 36, n_phi: int = 36) -> Figure:
     """Segregation index of the surface scene over (s, Phi), half-filled drum.
 
-    One :func:`drumseg.sweep` call (closed form, pred8; the same numbers as
-    :func:`drumseg.solve` point by point), drawn with :func:`drumseg.plot.heatmap` (log s axis).
+    One :func:`drumseg.sweep` call, drawn with :func:`drumseg.plot.heatmap` (log s axis). With 16
+    or more Phi values the map takes its variance table (docs/methods.md), within the requested
+    accuracy (rtol 1e-8) of :func:`drumseg.solve` point by point (pred8), not bit for bit.
     """
     s = np.geomspace(1.01, 100.0, n_s)
     Phi = np.linspace(0.02, 0.98, n_phi)

@@ -252,7 +252,8 @@ def test_size_first_order_needs_the_size_scene():
 
 # ------------------------------------------------------------------- map figure
 def test_fig_map_draws_the_index_of_solve():
-    """One sweep call; its cells equal solve() point by point (bitwise, same C++ point solver)."""
+    """One sweep call; its cells are solve() point by point: bitwise on a small map (the same C++
+    point solver), within the requested rtol = 1e-8 on the figure's 36 x 36 (its variance table)."""
     fig = figures.fig_map(n_s=5, n_phi=4)
     V = np.ma.getdata(_mesh(fig.axes[0], "map").get_array()).reshape(4, 5)
     s = np.geomspace(1.01, 100.0, 5)
@@ -262,6 +263,12 @@ def test_fig_map_draws_the_index_of_solve():
             assert V[i, j] == drumseg.solve(drumseg.Mixture.surface(sj), P, x=np.array([0.0])).index
     # and the index itself is the surface scene's (pred8 in closed form): more segregated with s
     assert np.all(np.diff(V[1]) > 0)
+    fig = figures.fig_map()
+    V = np.ma.getdata(_mesh(fig.axes[0], "map").get_array()).reshape(36, 36)
+    s, Phi = np.geomspace(1.01, 100.0, 36), np.linspace(0.02, 0.98, 36)
+    for i, j in ((0, 0), (7, 30), (18, 18), (35, 3), (35, 35)):
+        ref = drumseg.solve(drumseg.Mixture.surface(s[j]), Phi[i]).index
+        assert V[i, j] == pytest.approx(ref, rel=1e-8, abs=1e-12)
 
 
 # ----------------------------------------------------------------- drum picture
