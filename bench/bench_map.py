@@ -170,33 +170,35 @@ def bench_scene(scene, n, m, repeats, budget, log, full=True):
 
 
 def compare_phi_tables(scene, n, repeats, log):
-    """The full map with the Phi interpolant and without it (grid.PHI_TABLE_MIN_PHI raised), interleaved
-    in this process: wall, CPU per point, work per point (nodes included) and the largest relative
+    """The full map with the map's shared paths (the Phi interpolant, the variance table) and without
+    them (grid.PHI_TABLE_MIN_PHI and grid.VARIANCE_TABLE_MIN_PHI raised), interleaved in this process:
+    wall, CPU per point, work per point (the interpolants' nodes included) and the largest relative
     difference of the index between the two."""
     import drumseg.grid as dgrid
 
     grid = axes(scene, n)
     N = npoints(grid)
     outs = OUTPUTS + ("nfev",)
-    keep = dgrid.PHI_TABLE_MIN_PHI
+    keep, keep_var = dgrid.PHI_TABLE_MIN_PHI, dgrid.VARIANCE_TABLE_MIN_PHI
     runs = {"on": [], "off": []}
     idx = {}
     try:
         for _ in range(repeats):
             for mode in ("on", "off"):
                 dgrid.PHI_TABLE_MIN_PHI = keep if mode == "on" else 1 << 62
+                dgrid.VARIANCE_TABLE_MIN_PHI = keep_var if mode == "on" else 1 << 62
                 r, ds = timed(scene, grid, 2, outputs=outs)
                 nf = ds.nfev.values.astype(float)
                 r["evals_per_point"] = float((nf[nf >= 0].sum() + r["table_evals"]) / N)
-                r["served"] = int((nf == 0).sum())
+                r["served"] = int((nf == 0).sum())  # by an interpolant (identical species report 0 too)
                 runs[mode].append(r)
                 idx[mode] = ds.index.values
-                log(f"  {scene} phi tables {mode}: {r['wall']:.2f} s wall, {r['cpu'] / N * 1e6:.2f} cpu us/pt, "
+                log(f"  {scene} shared paths {mode}: {r['wall']:.2f} s wall, {r['cpu'] / N * 1e6:.2f} cpu us/pt, "
                     f"{r['evals_per_point']:.0f} evals/pt, served {r['served']}, failed {r['failed']}, "
                     f"load {r['load_before']:.2f}->{r['load_after']:.2f}")
     finally:
-        dgrid.PHI_TABLE_MIN_PHI = keep
-    both = np.isfinite(idx["on"]) & np.isfinite(idx["off"])
+        dgrid.PHI_TABLE_MIN_PHI, dgrid.VARIANCE_TABLE_MIN_PHI = keep, keep_var
+    both = np.isfinite(idx["on"]) & np.isfinite(idx["off"]) & (idx["off"] > 0)  # (index 0: identical species)
     out = {"scene": scene, "points": N, "grid": {k: [float(v[0]), float(v[-1]), int(v.size)] for k, v in grid.items()},
            "max_rel_diff_index": float(np.max(np.abs(idx["on"][both] / idx["off"][both] - 1))) if both.any() else None}
     for mode, rs in runs.items():
@@ -258,7 +260,8 @@ def main(argv=None):
     ap.add_argument("--memory", action="store_true",
                     help="only the memory check: a 10^7-point map of the identical scene")
     ap.add_argument("--compare-phi-tables", action="store_true",
-                    help="only full maps with and without the Phi interpolant (size scenes), interleaved")
+                    help="only full maps with and without the shared paths (Phi interpolant, variance table), "
+                         "interleaved in one process")
     ap.add_argument("--speedup-only", action="store_true",
                     help="only the 1 vs 2 thread sub-grid runs and nfev (no full maps)")
     a = ap.parse_args(argv)
