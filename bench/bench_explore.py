@@ -102,7 +102,8 @@ def browser_side(moves: int, screenshots=None) -> list:
 
 
 def _screenshots(driver, folder: pathlib.Path) -> None:
-    """The point tab of a percolation mixture in a drum filled to 70 % (dead core), and its map."""
+    """The point tab of a percolation mixture in a drum filled to 70 % (dead core), and its map
+    over the sliders' whole ranges."""
     folder.mkdir(parents=True, exist_ok=True)
     web.set_model_value(driver, "scene", "percolation")
     web.wait_for(driver, "return !!window.deep(document, '.slider-p')", 20)
@@ -112,8 +113,10 @@ def _screenshots(driver, folder: pathlib.Path) -> None:
     driver.save_screenshot(str(folder / "explore.png"))
     web.select_tab(driver, "Map")
     web.set_model_value(driver, "points per axis", 25)
+    web.click_checkbox(driver, "around the current point (half of each range)")   # off: whole ranges
     web.click_button(driver, "compute map")
-    web.wait_for(driver, "const e = window.deep(document, '#map-text'); return e && e.textContent.includes('done');", 180)
+    web.wait_for(driver, "const e = window.deep(document, '#map-text'); return e && e.textContent.includes('done');",
+                 180)
     time.sleep(2)
     driver.save_screenshot(str(folder / "explore_map.png"))
 

@@ -121,9 +121,10 @@ def test_map_in_the_background_and_click_to_move(page):
     web.click_button(page, "compute map")
     web.wait_for(page, "const e = window.deep(document, '#map-text'); return e && e.textContent.includes('done');",
                  30)
-    # the map's cells are the index of solve() at the grid (s across its slider's range, Phi up)
+    # the map's cells are the index of solve() at the grid around the point s = 10, Phi = 0.5: half of
+    # each slider's range (s in [0.1, 50], Phi in [0.01, 0.99]) centred there, shifted into the range
     img = np.array(web.source_data(page, "map_figure", 0, "image")[0], float).reshape(10, 10)
-    s_axis, Phi_axis = np.linspace(0.1, 50.0, 10), np.linspace(0.01, 0.99, 10)
+    s_axis, Phi_axis = np.linspace(0.1, 0.1 + 24.95, 10), np.linspace(0.255, 0.745, 10)
     shown = {k: web.model_value(page, k) for k in ("s", "gamma_a", "gamma_c", "a", "Phi", "fill")}
     assert {k: shown[k] for k in ("gamma_a", "gamma_c", "a", "fill")} == {"gamma_a": 1, "gamma_c": 1, "a": 1,
                                                                           "fill": 0.5}, shown

@@ -126,6 +126,9 @@ def test_printed_curves_follow_the_point():
 def test_map_job_equals_solve_point_by_point():
     point = state.Point("surface", {"s": 5.0}, Phi=0.5, fill=0.4)
     job = mapjob.MapJob(mapjob.MapSpec(point, "s", "Phi", n=7)).start()
+    # around the point: half of each slider's range centred on it, shifted into the range
+    np.testing.assert_allclose(job.x[[0, -1]], [0.1, 25.05], rtol=1e-12)
+    np.testing.assert_allclose(job.y[[0, -1]], [0.255, 0.745], rtol=1e-12)
     job.join(60)
     assert job.finished and job.error == "" and job.done == job.total == 49
     for i in range(7):

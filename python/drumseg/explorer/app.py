@@ -79,6 +79,7 @@ class Explorer:
         self.map_x = _widget(pn.widgets.Select, "map across")
         self.map_y = _widget(pn.widgets.Select, "map up")
         self.map_n = _widget(pn.widgets.IntSlider, "points per axis", start=10, end=80, step=5, value=25)
+        self.map_around = _widget(pn.widgets.Checkbox, "around the current point (half of each range)", value=True)
         self.map_button = _widget(pn.widgets.Button, "compute map")
         self.map_button.on_click(self._on_map_start)
         self.map_progress = _widget(pn.indicators.Progress, "map progress", value=0, max=100, width=300)
@@ -108,7 +109,8 @@ class Explorer:
     def _layout(self):
         point_tab = pn.Row(pn.pane.Bokeh(self.drum_view.figure),
                            pn.Column(pn.pane.Bokeh(self.u_view.figure), pn.pane.Bokeh(self.phi_view.figure)))
-        map_tab = pn.Row(pn.Column(self.map_x, self.map_y, self.map_n, self.map_button, self.map_progress,
+        map_tab = pn.Row(pn.Column(self.map_x, self.map_y, self.map_n, self.map_around, self.map_button,
+                                   self.map_progress,
                                    self.map_text), pn.pane.Bokeh(self.map_view.figure))
         fit_tab = pn.Column(self.file_input, self.profile_text, self.free_select, self.fit_button, self.fit_text)
         side = pn.Column("## drumseg explore", self.scene_select, self.slider_box, self.printed_toggle,
@@ -127,7 +129,8 @@ class Explorer:
 
     def _build_sliders(self) -> None:
         """The scene's sliders, then Phi and fill, at the current point's values."""
-        self.sliders = {name: self._slider(name) for name in list(state.scene_params(self.point.scene)) + ["Phi", "fill"]}
+        names = list(state.scene_params(self.point.scene)) + ["Phi", "fill"]
+        self.sliders = {name: self._slider(name) for name in names}
         self._sync_sliders()
         self.slider_box.objects = list(self.sliders.values())
         names = list(map_params(self.point.scene))
@@ -202,7 +205,8 @@ class Explorer:
         if self.job is not None:
             self.job.cancel()
         try:
-            spec = MapSpec(self.point, self.map_x.value, self.map_y.value, int(self.map_n.value))
+            spec = MapSpec(self.point, self.map_x.value, self.map_y.value, int(self.map_n.value),
+                           bool(self.map_around.value))
         except ValueError as exc:
             self.map_text.object = _tagged("map-text", str(exc))
             return
@@ -265,7 +269,8 @@ class Explorer:
         cond = state.profile_condition(ds)
         self.profile_text.object = _tagged(
             "profile-text",
-            f"{name or path}: {int((ds['count'].values > 0).sum())} bins, Phi = {cond['Phi']:g}, fill = {cond['fill']:g}")
+            f"{name or path}: {int((ds['count'].values > 0).sum())} bins, "
+            f"Phi = {cond['Phi']:g}, fill = {cond['fill']:g}")
 
     def _on_fit(self, event=None) -> None:
         if self.profile is None:

@@ -20,12 +20,17 @@ __all__ = ["MapSpec", "MapJob", "axis_values", "map_params"]
 
 @dataclass(frozen=True)
 class MapSpec:
-    """Which map: the point it is drawn around, the two parameters across and up, points per axis."""
+    """Which map: the point it is drawn around, the two parameters across and up, points per axis.
+
+    ``around``: each axis spans half its slider's range centred on the point (clipped to the
+    range), else the whole range.
+    """
 
     point: Point
     xname: str
     yname: str
-    n: int = 40
+    n: int = 25
+    around: bool = True
 
     def __post_init__(self):
         names = map_params(self.point.scene)
@@ -43,10 +48,20 @@ def map_params(scene: str) -> Tuple[str, ...]:
     return tuple(scene_params(scene)) + ("Phi", "fill")
 
 
-def axis_values(name: str, n: int) -> np.ndarray:
-    """The map's values of ``name``: n points across its slider's range."""
+def axis_values(name: str, n: int, centre: Optional[float] = None) -> np.ndarray:
+    """The map's values of ``name``: n points across its slider's range, or across half of it
+    centred on ``centre`` (shifted to stay inside the range)."""
     spec = slider_spec(name)
-    return np.linspace(spec.start, spec.end, int(n))
+    lo, hi = spec.start, spec.end
+    if centre is not None:
+        half = 0.25 * (hi - lo)
+        c = min(max(float(centre), lo + half), hi - half)
+        lo, hi = c - half, c + half
+    return np.linspace(lo, hi, int(n))
+
+
+def _value(point: Point, name: str) -> float:
+    return point.Phi if name == "Phi" else point.fill if name == "fill" else point.params[name]
 
 
 class MapJob:
@@ -72,8 +87,8 @@ class MapJob:
 
     def __init__(self, spec: MapSpec):
         self.spec = spec
-        self.x = axis_values(spec.xname, spec.n)
-        self.y = axis_values(spec.yname, spec.n)
+        self.x = axis_values(spec.xname, spec.n, _value(spec.point, spec.xname) if spec.around else None)
+        self.y = axis_values(spec.yname, spec.n, _value(spec.point, spec.yname) if spec.around else None)
         self.index = np.full((self.y.size, self.x.size), np.nan)
         self.status = np.full((self.y.size, self.x.size), -99, dtype=np.int32)
         self.done = 0

@@ -17,8 +17,8 @@ import numpy as np
 from .. import cross_section, plot
 from .state import PointResult
 
-__all__ = ["TILT", "bed", "bed_values", "validity_band", "geometry_key", "dead_core", "dead_core_edge", "flowing_layer", "outline", "profiles", "band", "printed_curves",
-           "measured", "EMPTY_PATCHES"]
+__all__ = ["TILT", "bed", "bed_values", "validity_band", "geometry_key", "dead_core", "dead_core_edge",
+           "flowing_layer", "outline", "profiles", "band", "printed_curves", "measured", "EMPTY_PATCHES"]
 
 #: The drawn cross-section is tilted by a 30 degree repose angle (as the figures' fig_drum).
 TILT = math.radians(30.0)
@@ -154,7 +154,8 @@ def printed_curves(result: PointResult, quantity: str) -> Dict[str, list]:
     order = np.argsort(sol.x)
     x = np.asarray(sol.x)[order]
     return {"xs": [x for _ in result.curves], "ys": [np.asarray(getattr(c, quantity))[order] for c in result.curves],
-            "label": [c.label for c in result.curves], "dash": ["dashed" if c.printed else "dotted" for c in result.curves]}
+            "label": [c.label for c in result.curves],
+            "dash": ["dashed" if c.printed else "dotted" for c in result.curves]}
 
 
 def measured(ds) -> Dict[str, np.ndarray]:

@@ -9,10 +9,9 @@ can talk to nothing else.
 
 from __future__ import annotations
 
-__all__ = ["server", "chromium", "open_page", "wait_for", "text", "element", "model_value", "set_model_value",
-           "figure_png", "figure_frame", "free_port", "until", "metrics", "click_button", "slider_handle", "source_data", "select_tab",
-           "CHROMEDRIVER",
-           "CHROMIUM"]
+__all__ = ["server", "chromium", "open_page", "wait_for", "until", "text", "element", "metrics", "model_value",
+           "set_model_value", "figure_png", "figure_frame", "free_port", "click_button", "slider_handle",
+           "source_data", "select_tab", "click_checkbox", "CHROMEDRIVER", "CHROMIUM"]
 
 import contextlib
 import os
@@ -214,3 +213,14 @@ def select_tab(driver, label: str) -> None:
         "for (const m of Bokeh.documents[0]._all_models.values()) if (m.type.endsWith('Tabs')) {"
         "  const i = m.tabs.findIndex(t => t.title === arguments[0]); if (i >= 0) { m.active = i; return; } }"
         " throw new Error('no tab ' + arguments[0]);", label)
+
+
+def click_checkbox(driver, label: str) -> None:
+    """Click the checkbox labelled ``label`` (a real DOM click; bokeh keeps the input and its label
+    text together in one shadow root)."""
+    driver.execute_script(
+        "function all(root, out) { for (const el of root.querySelectorAll('*')) {"
+        "  if (el.tagName === 'INPUT' && el.type === 'checkbox') out.push(el);"
+        "  if (el.shadowRoot) all(el.shadowRoot, out); } return out; }"
+        " const c = all(document, []).find(e => e.getRootNode().textContent.includes(arguments[0]));"
+        " if (!c) throw new Error('no checkbox ' + arguments[0]); c.click();", label)

@@ -69,7 +69,8 @@ class DrumView:
         f.patches("xs", "ys", source=self.band, fill_alpha=0.0, line_color=None, hatch_pattern="/",
                   hatch_color="black", hatch_alpha=0.45, hatch_scale=8,
                   legend_label="deposited outside the validity band (hatched)")
-        f.patches("xs", "ys", source=self.core, fill_color=fill, line_color=fill, legend_label="dead core (kept at Phi)")
+        f.patches("xs", "ys", source=self.core, fill_color=fill, line_color=fill,
+                  legend_label="dead core (kept at Phi)")
         f.line("x", "y", source=self.core_edge, color="black", line_dash="dashed", line_width=1)
         f.patches("xs", "ys", source=self.layer, fill_color=fill, line_color=None,
                   legend_label="flowing layer (exaggerated)")
