@@ -186,10 +186,10 @@ def test_profile_overlay_and_fit(page, tmp_path):
     web.element(page, "input[type=file]").send_keys(str(tmp_path / "profile.nc"))
     web.wait_for(page, "const e = window.deep(document, '#profile-text'); return e && e.textContent.includes('bins');",
                  20)
-    # overlaid on the phi profile: the file's points (renderers: band, model, printed, whiskers, points)
-    web.until(lambda: len(web.source_data(page, "phi_alpha_figure", 4, "x")) == ds.sizes["x"], 15, "the overlay")
-    np.testing.assert_array_equal(web.source_data(page, "phi_alpha_figure", 4, "x"), ds["x"].values)
-    np.testing.assert_array_equal(web.source_data(page, "phi_alpha_figure", 4, "phi_alpha"), ds["phi_alpha"].values)
+    # overlaid on the phi profile: the file's points (renderers: band, model, printed, first order, whiskers, points)
+    web.until(lambda: len(web.source_data(page, "phi_alpha_figure", 5, "x")) == ds.sizes["x"], 15, "the overlay")
+    np.testing.assert_array_equal(web.source_data(page, "phi_alpha_figure", 5, "x"), ds["x"].values)
+    np.testing.assert_array_equal(web.source_data(page, "phi_alpha_figure", 5, "phi_alpha"), ds["phi_alpha"].values)
     web.click_button(page, "Fit")
     if not hasattr(drumseg, "fit"):
         web.wait_for(page, "const e = window.deep(document, '#fit-text'); return e && e.textContent.includes("

@@ -117,8 +117,10 @@ def test_band_intervals_cover_exactly_the_invalid_points():
 def test_printed_curves_follow_the_point():
     r = state.evaluate(state.Point("size", {"theta": 0.1, "gamma_c": 0.1}))
     assert [c.name for c in r.curves] == ["first order", "pert6"]
-    d = shapes.printed_curves(r, "u_alpha")
-    assert d["label"] == [c.label for c in r.curves] and d["dash"] == ["dotted", "dashed"]
+    assert shapes.printed_curves(r, "u_alpha")["label"] == [r.curves[1].label]             # pert6 as printed
+    assert shapes.printed_curves(r, "u_alpha", printed=False)["label"] == [r.curves[0].label]   # first order
+    np.testing.assert_array_equal(shapes.printed_curves(r, "phi_alpha")["ys"][0],
+                                  r.curves[1].phi_alpha[np.argsort(r.solution.x)])
     r = state.evaluate(state.Point("size", {"theta": 0.1}, fill=0.3))
     assert r.curves == [] and "half-filled" in r.curves_note
 
@@ -226,7 +228,8 @@ def test_a_session_in_process_views_toggle_exports_and_map_click():
     e.sliders["gamma_c"].value = 0.1                      # very smooth: pert6 applies at half fill
     sol = drumseg.solve(drumseg.Mixture.size(0.1, gamma_c=0.1), 0.5)
     np.testing.assert_array_equal(e.u_view.line.data["y"], sol.u_alpha[np.argsort(sol.x)])
-    assert e.u_view.printed.data["label"] == [c.label for c in e.result.curves] and len(e.result.curves) == 2
+    assert e.u_view.printed.data["label"] + e.u_view.derived.data["label"] == ["pert6 as printed (erratum 4)",
+                                                                               "first order in theta (MODEL.md section 5)"]
     assert not e.u_view.printed_renderer.visible
     e.printed_toggle.value = True
     assert e.u_view.printed_renderer.visible and e.phi_view.printed_renderer.visible

@@ -146,16 +146,17 @@ def band(result: PointResult) -> Dict[str, list]:
             "top": [_BAND_TOP] * len(runs)}
 
 
-def printed_curves(result: PointResult, quantity: str) -> Dict[str, list]:
-    """The paper's closed forms at the point (:func:`drumseg.printed.curves`), one line each."""
+def printed_curves(result: PointResult, quantity: str, printed: bool = True) -> Dict[str, list]:
+    """The closed forms at the point (:func:`drumseg.printed.curves`), one line each: those printed
+    in the paper (``printed``), or those derived from the model (the first-order solution)."""
     sol = result.solution
-    if sol is None or not result.curves:
-        return {"xs": [], "ys": [], "label": [], "dash": []}
+    curves = [c for c in result.curves if c.printed == printed]
+    if sol is None or not curves:
+        return {"xs": [], "ys": [], "label": []}
     order = np.argsort(sol.x)
     x = np.asarray(sol.x)[order]
-    return {"xs": [x for _ in result.curves], "ys": [np.asarray(getattr(c, quantity))[order] for c in result.curves],
-            "label": [c.label for c in result.curves],
-            "dash": ["dashed" if c.printed else "dotted" for c in result.curves]}
+    return {"xs": [x for _ in curves], "ys": [np.asarray(getattr(c, quantity))[order] for c in curves],
+            "label": [c.label for c in curves]}
 
 
 def measured(ds) -> Dict[str, np.ndarray]:

@@ -110,7 +110,8 @@ class ProfileView:
         self.quantity = quantity
         self.line = ColumnDataSource({"x": [], "y": []})
         self.band = ColumnDataSource({"left": [], "right": [], "bottom": [], "top": []})
-        self.printed = ColumnDataSource({"xs": [], "ys": [], "label": [], "dash": []})
+        self.printed = ColumnDataSource({"xs": [], "ys": [], "label": []})
+        self.derived = ColumnDataSource({"xs": [], "ys": [], "label": []})
         self.measured = ColumnDataSource({"x": [], "phi_alpha": [], "lo": [], "hi": []})
         title = ("u_alpha in the flowing layer" if quantity == "u_alpha"
                  else "phi_alpha at the interface (the bed on the streamline through +x)")
@@ -123,8 +124,10 @@ class ProfileView:
                fill_alpha=0.45, line_color=None, legend_label="outside validity band")
         f.line("x", "y", source=self.line, line_width=2, legend_label="model")
         self.printed_renderer = f.multi_line("xs", "ys", source=self.printed, line_dash="dashed", color="#d62728",
-                                             line_width=1.5, legend_label="paper (toggle)")
-        self.printed_renderer.visible = False
+                                             line_width=1.5, legend_label="as printed (toggle)")
+        self.derived_renderer = f.multi_line("xs", "ys", source=self.derived, line_dash="dotted", color="#d62728",
+                                             line_width=1.5, legend_label="first order (toggle)")
+        self.printed_renderer.visible = self.derived_renderer.visible = False
         if quantity == "phi_alpha":
             f.segment("x", "lo", "x", "hi", source=self.measured, color="black")
             f.scatter("x", "phi_alpha", source=self.measured, color="black", size=5, legend_label="measured")
@@ -136,10 +139,11 @@ class ProfileView:
         prof = shapes.profiles(result)
         self.line.data = {"x": prof["x"], "y": prof[self.quantity]}
         _replace(self.band, shapes.band(result))
-        _replace(self.printed, shapes.printed_curves(result, self.quantity))
+        _replace(self.printed, shapes.printed_curves(result, self.quantity, printed=True))
+        _replace(self.derived, shapes.printed_curves(result, self.quantity, printed=False))
 
     def show_printed(self, on: bool) -> None:
-        self.printed_renderer.visible = bool(on)
+        self.printed_renderer.visible = self.derived_renderer.visible = bool(on)
 
     def show_measured(self, ds) -> None:
         self.measured.data = shapes.measured(ds)
