@@ -228,8 +228,8 @@ def test_a_session_in_process_views_toggle_exports_and_map_click():
     e.sliders["gamma_c"].value = 0.1                      # very smooth: pert6 applies at half fill
     sol = drumseg.solve(drumseg.Mixture.size(0.1, gamma_c=0.1), 0.5)
     np.testing.assert_array_equal(e.u_view.line.data["y"], sol.u_alpha[np.argsort(sol.x)])
-    assert e.u_view.printed.data["label"] + e.u_view.derived.data["label"] == ["pert6 as printed (erratum 4)",
-                                                                               "first order in theta (MODEL.md section 5)"]
+    assert e.u_view.printed.data["label"] == ["pert6 as printed (erratum 4)"]
+    assert e.u_view.derived.data["label"] == ["first order in theta (MODEL.md section 5)"]
     assert not e.u_view.printed_renderer.visible
     e.printed_toggle.value = True
     assert e.u_view.printed_renderer.visible and e.phi_view.printed_renderer.visible
