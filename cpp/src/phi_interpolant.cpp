@@ -107,8 +107,18 @@ void half_fill_closed_metrics(const Mixture& m, double Phi, Metrics* out) {
 }
 
 PhiInterpolant::PhiInterpolant(const Mixture& m, const SolveOptions& options, bool to_wall)
-    : m_(m), rtol_(options.rtol), to_wall_(to_wall) {
+    : m_(m), rtol_(options.rtol), to_wall_(to_wall), closure_(m), exchanged_(m.p == 0.0 ? labels_exchanged(m) : m) {
     const double rtol = options.rtol;
+    // phi_wall is one value on each side of Phi = 1/2 (phi_interpolant_applies: the wall limit
+    // does not depend on u0 within a side), computed once as the per-point path would.
+    {
+        Metrics lo, hi;
+        half_fill_closed_metrics(m, 0.25, &lo);
+        half_fill_closed_metrics(m, 0.75, &hi);
+        phi_wall_low_ = lo.phi_wall;
+        phi_wall_high_ = hi.phi_wall;
+        if (!std::isfinite(phi_wall_low_) || !std::isfinite(phi_wall_high_)) return;
+    }
     Wants wants;
     wants.index = true;
     wants.loading = wants.asymmetry = false;
@@ -185,7 +195,18 @@ bool PhiInterpolant::metrics(double Phi, Metrics* out) const {
     const double y = logit(Phi);
     if (!(std::fabs(y) <= L)) return false;
     const double h = clenshaw(coef_, y / L);
-    half_fill_closed_metrics(m_, Phi, out);
+    // As half_fill_closed_metrics(m_, Phi, out), with phi_wall from the constructor.
+    if (m_.p == 0.0 && Phi > 0.5) {
+        const double P = 1.0 - Phi;
+        out->u0 = 1.0 - P;
+        out->phi_core = 1.0 - exchanged_.at(P, 0.0, false, false).phi;
+        out->phi_wall = phi_wall_high_;
+    } else {
+        out->u0 = Phi;
+        out->phi_core = closure_.at(Phi, 0.0, false, false).phi;
+        out->phi_wall = phi_wall_low_;
+    }
+    out->asymmetry = out->loading_residual = NAN;
     out->index = std::sqrt(std::exp(h) * Phi * (1.0 - Phi));
     out->lacey = 1.0 - out->index * out->index;
     return true;
@@ -195,12 +216,12 @@ bool PhiInterpolants::metrics(const Mixture& m, double Phi, const SolveOptions& 
                               Metrics* out) {
     if (!(options.rtol >= RTOL_MIN) || options.atol > 0.0 || options.method != Method::automatic) return false;
     if (!(Phi > 0.0 && Phi < 1.0) || !(std::fabs(logit(Phi)) <= PhiInterpolant::L)) return false;
-    const Closure closure(m);  // validates
-    if (!phi_interpolant_applies(closure)) return false;
     PhiInterpolant* table = nullptr;
     for (auto& t : cache_)
         if (t->matches(m, options.rtol, to_wall)) table = t.get();
     if (!table) {
+        const Closure closure(m);  // validates
+        if (!phi_interpolant_applies(closure)) return false;
         auto fresh = std::make_unique<PhiInterpolant>(m, options, to_wall);
         table = fresh.get();
         if (cache_.size() < CAPACITY) cache_.push_back(std::move(fresh));

@@ -54,6 +54,8 @@ private:
     Mixture m_;
     double rtol_;
     bool to_wall_;
+    Closure closure_, exchanged_;                   // the mixture, and with the labels exchanged (Phi > 1/2, p = 0)
+    double phi_wall_low_ = NAN, phi_wall_high_ = NAN;  // phi_wall for Phi <= 1/2 and Phi > 1/2
     bool usable_ = false;
     double tail_ = HUGE_VAL;
     std::size_t nfev_ = 0;
