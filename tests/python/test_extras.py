@@ -38,6 +38,8 @@ CASES = [
     (["netCDF4"], ["figures", "--out", "figs"], "io"),
     (["netCDF4"], ["map", "surface", "--s", "1:2:3", "--out", "m.nc"], "io"),
     (["zarr"], ["map", "surface", "--s", "1:2:3", "--out", "m.zarr"], "io"),
+    (["panel"], ["explore", "--no-browser"], "app"),
+    (["bokeh"], ["explore", "--no-browser"], "app"),
 ]
 
 

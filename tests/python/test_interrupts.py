@@ -12,6 +12,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 
 import numpy as np
@@ -28,30 +29,61 @@ BIG_MAP = ["map", "size", "--theta=-0.5:0.5:4000", "--Phi", "0.01:0.99:100", "--
 
 def _start(args, **kw):
     return subprocess.Popen([sys.executable, "-m", "drumseg", *args], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, **kw)
+                            stderr=subprocess.PIPE, **kw)
 
 
-def _interrupt_after(proc, seconds: float) -> float:
-    """SIGINT after `seconds`; the time the process then took to end."""
-    time.sleep(seconds)
-    assert proc.poll() is None, proc.communicate()
-    t0 = time.perf_counter()
-    proc.send_signal(signal.SIGINT)
-    proc.wait(timeout=30)
-    return time.perf_counter() - t0
+class _Stderr:
+    """The child's stderr, read by a thread; ``wait_for(text)`` returns when text has appeared."""
+
+    def __init__(self, proc):
+        self.proc = proc
+        self.data, self.times = b"", []
+        self._thread = threading.Thread(target=self._read, args=(proc.stderr,), daemon=True)
+        self._thread.start()
+
+    def _read(self, stream):
+        while True:
+            chunk = stream.read1(4096)
+            if not chunk:
+                return
+            self.data += chunk
+            self.times.append((time.perf_counter(), len(self.data)))
+
+    def wait_for(self, text: bytes, timeout: float = 120.0) -> float:
+        """The time at which ``text`` first appeared."""
+        t_end = time.perf_counter() + timeout
+        while time.perf_counter() < t_end:
+            k = self.data.find(text)
+            if k >= 0:
+                return next(t for t, n in list(self.times) if n >= k + len(text))
+            time.sleep(0.01)
+        raise AssertionError(f"{text!r} not seen in {timeout} s: {self.data[-2000:]!r}")
+
+    def text(self) -> str:
+        self._thread.join(timeout=30)
+        self.proc.stderr.close()
+        self.proc.stdout.close()
+        return self.data.decode(errors="replace")
 
 
 @pytest.mark.parametrize("workers", ["1", "2"])
 @pytest.mark.parametrize("chunk", ["65536", "4096"])  # sequential chunks / chunks side by side
 def test_ctrl_c_stops_a_map_and_writes_nothing(tmp_path, workers, chunk):
     out = tmp_path / "m.nc"
-    proc = _start([*BIG_MAP, "--workers", workers, "--chunk-size", chunk, "--no-progress", "--out", str(out)])
-    took = _interrupt_after(proc, 3.0)
-    _, err = proc.communicate()
-    assert proc.returncode == 130, err
-    assert took < 2.0, (took, err)  # within about a second (plus interpreter shutdown)
-    assert "interrupted" in err and "of 400,000 points were done" in err, err
-    assert "Traceback" not in err
+    proc = _start([*BIG_MAP, "--workers", workers, "--chunk-size", chunk, "--out", str(out)])
+    err = _Stderr(proc)
+    err.wait_for(b"pt/s")  # the progress bar (shown after 1 s of work): the map is running
+    time.sleep(0.5)
+    assert proc.poll() is None
+    t_signal = time.perf_counter()
+    proc.send_signal(signal.SIGINT)
+    t_stopped = err.wait_for(b"interrupted")
+    proc.wait(timeout=60)
+    text = err.text()
+    assert proc.returncode == 130, text
+    assert t_stopped - t_signal < 1.5, (t_stopped - t_signal, text)  # within about a second
+    assert "of 400,000 points were done" in text, text
+    assert "Traceback" not in text
     assert not any(tmp_path.iterdir())  # nothing half-written
 
 
