@@ -12,7 +12,7 @@ namespace {
 
 // The nodes' own tolerance: their error (a few node rtol) stays well below the interpolant's
 // budget, and their noise sets the floor of the coefficient tail (~ sqrt(n) noise).
-constexpr double NODE_RTOL_FACTOR = 1.0 / 32;
+constexpr double NODE_RTOL_FACTOR = 1.0 / 16;
 // Below this rtol the nodes would need tolerances near rounding: points go per point.
 constexpr double RTOL_MIN = 1e-11;
 

@@ -8,7 +8,7 @@
 // is finite at both ends (B = O(Phi^2) as Phi -> 0 and O((1-Phi)^2) as Phi -> 1) and smooth in
 // y: in Phi itself the departure of u from the unstable end gives terms like (1-Phi)^{1/mu}
 // (an algebraic singularity at Phi = 1), which are e^{-y/mu} in y. h is sampled by the
-// per-point ODE (PointSolver, tolerance rtol/32, its atol scaled down by index^2 where the
+// per-point ODE (PointSolver, tolerance rtol/16, its atol scaled down by index^2 where the
 // index is small, so that the nodes' own error stays below the budget) on nested
 // Chebyshev-Lobatto nodes y_k = L cos(pi k / n), n = 16, 32, 64, 128, and the degree is doubled
 // until the error estimate from the coefficients' last quarter, 2 sum_{k > 3n/4} |c_k|, is below
@@ -33,7 +33,7 @@ namespace drumseg {
 class PhiInterpolant {
 public:
     // The interpolant of index(Phi) for this mixture at tolerance options.rtol (its nodes:
-    // PointSolver, method auto, tolerance rtol/32). to_wall: the nodes integrate on to the
+    // PointSolver, method auto, tolerance rtol/16). to_wall: the nodes integrate on to the
     // wall, as the per-point path does when phi_wall is asked for (so that a node fails where
     // such a point would).
     PhiInterpolant(const Mixture& m, const SolveOptions& options, bool to_wall);
