@@ -39,6 +39,7 @@ CASES = [
     (["netCDF4"], ["map", "surface", "--s", "1:2:3", "--out", "m.nc"], "io"),
     (["zarr"], ["map", "surface", "--s", "1:2:3", "--out", "m.zarr"], "io"),
     (["panel"], ["explore", "--no-browser"], "app"),
+    (["netCDF4"], ["measure", "none.dump", "--drum-radius", "40", "--rotation", "ccw", "--out", "p.nc"], "io"),
     (["bokeh"], ["explore", "--no-browser"], "app"),
 ]
 
@@ -57,3 +58,9 @@ def test_missing_extra_is_one_line(modules, argv, extra, tmp_path):
 def test_base_commands_need_no_extra(argv, tmp_path):
     r = run_without(["netCDF4", "zarr", "dask", "distributed", "panel", "bokeh", "selenium"], argv, tmp_path)
     assert r.returncode == 0, r.stderr
+
+
+def test_fit_without_netcdf_names_the_extra(tmp_path):
+    (tmp_path / "p.nc").write_bytes(b"not read")
+    r = run_without(["netCDF4"], ["fit", "p.nc", "--scene", "percolation"], tmp_path)
+    assert r.returncode == 2 and "pip install 'drumseg[io]'" in r.stderr and "Traceback" not in r.stderr, r.stderr

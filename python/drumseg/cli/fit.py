@@ -52,6 +52,12 @@ def _open(path: Path):
 
     if not path.exists():
         raise ValueError(f"profile {str(path)!r} does not exist")
+    from .common import need
+
+    if path.suffix == ".zarr" or path.is_dir():
+        need("zarr", "io", "reading a Zarr profile")
+    else:
+        need("netCDF4", "io", "reading a NetCDF profile")
     try:
         if path.suffix == ".zarr" or path.is_dir():
             return xr.open_zarr(path).load()

@@ -80,7 +80,12 @@ def _reader(fmt: str, files):
 def run(args) -> int:
     from .. import measurement
     from .. import save
+    from ..files import check_destination
 
+    try:  # before the (long) read of the snapshots
+        check_destination(args.out)
+    except ValueError as e:
+        raise ValueError(f"--out: {e}") from None
     slab = None
     if args.slab is not None:
         slab = _pair(args.slab, "--slab", "LO,HI")
