@@ -19,7 +19,7 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-__all__ = ["Section", "section", "rotate", "half_arc", "ring_mesh", "annulus_outline", "ring_outlines", "invalid_runs",
+__all__ = ["Section", "section", "rotate", "half_arc", "ring_mesh", "annulus_outline", "ring_outlines", "invalid_runs", "runs",
            "flowing_layer_thickness"]
 
 
@@ -79,21 +79,17 @@ def ring_outlines(rho_edges, cot_beta: float, tilt: float, n: int = 48) -> Tuple
     return rotate(X, Y, tilt)
 
 
+def runs(mask) -> List[Tuple[int, int]]:
+    """Runs (i, j), inclusive, of consecutive True entries of a boolean array."""
+    m = np.asarray(mask, bool).astype(np.int8)
+    edges = np.diff(np.concatenate(([0], m, [0])))
+    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
+    return [(int(i), int(j)) for i, j in zip(starts, stops)]
+
+
 def invalid_runs(valid_ring) -> List[Tuple[int, int]]:
     """Runs (i, j), inclusive, of consecutive rings deposited outside the validity band."""
-    invalid = ~np.asarray(valid_ring, bool)
-    runs = []
-    i, n = 0, invalid.size
-    while i < n:
-        if not invalid[i]:
-            i += 1
-            continue
-        j = i
-        while j + 1 < n and invalid[j + 1]:
-            j += 1
-        runs.append((i, j))
-        i = j + 1
-    return runs
+    return runs(~np.asarray(valid_ring, bool))
 
 
 @dataclass(frozen=True)

@@ -94,24 +94,9 @@ def intervals(x_sorted: np.ndarray, mask: np.ndarray, lo=-1.0, hi=1.0):
     Run edges sit half-way between a True and a False neighbour; runs touching the
     first/last point extend to ``lo``/``hi`` (the ends x = -1, 1 of the surface).
     """
-    out = []
     n = len(x_sorted)
-    if n == 0:
-        return out
     mids = 0.5 * (x_sorted[1:] + x_sorted[:-1])
-    i = 0
-    while i < n:
-        if not mask[i]:
-            i += 1
-            continue
-        j = i
-        while j + 1 < n and mask[j + 1]:
-            j += 1
-        a = lo if i == 0 else mids[i - 1]
-        b = hi if j == n - 1 else mids[j]
-        out.append((a, b))
-        i = j + 1
-    return out
+    return [(lo if i == 0 else mids[i - 1], hi if j == n - 1 else mids[j]) for i, j in cross_section.runs(mask)]
 
 
 def _has_label(ax: Axes, label: str) -> bool:
