@@ -80,14 +80,9 @@ void inject_batch_fault(long index, int kind) {
 void solve_batch(const BatchParams& P, const SolveOptions& options, const std::vector<Output>& outputs,
                  double* const* out, int* status, int workers, bool variance_tables,
                  const BatchControl& control, bool phi_tables) {
+    auto wanted = [&](Output o) { return std::find(outputs.begin(), outputs.end(), o) != outputs.end(); };
     Wants wants;
-    wants.index = wants.loading = wants.asymmetry = wants.phi_wall = false;
-    for (Output o : outputs) {
-        if (o == Output::index || o == Output::lacey) wants.index = true;
-        if (o == Output::loading_residual) wants.loading = true;
-        if (o == Output::asymmetry) wants.asymmetry = true;
-        if (o == Output::phi_wall) wants.phi_wall = true;
-    }
+    wants.asymmetry = wanted(Output::asymmetry);
     PointSolver probe(options);  // validates the options before any thread starts
     (void)probe;
 
@@ -98,11 +93,13 @@ void solve_batch(const BatchParams& P, const SolveOptions& options, const std::v
     // When asked for, percolation-like points of a half-filled drum that want no more than
     // index, lacey, phi_core, phi_wall, u0 come from the variance table (variance_table.hpp),
     // one ODE per mixture; points it cannot serve to rtol are solved on their own.
-    const bool tables = variance_tables && options.method == Method::automatic && wants.index && !wants.loading &&
-                        !wants.asymmetry && !std::any_of(outputs.begin(), outputs.end(), is_profile);
+    const bool served_alone = options.method == Method::automatic &&
+                              (wanted(Output::index) || wanted(Output::lacey)) &&
+                              !wanted(Output::loading_residual) && !wanted(Output::asymmetry) &&
+                              !std::any_of(outputs.begin(), outputs.end(), is_profile);
+    const bool tables = variance_tables && served_alone;
     // Likewise size/general points from one mixture's interpolant in Phi (phi_interpolant.hpp).
-    const bool interpolants = phi_tables && options.method == Method::automatic && wants.index && !wants.loading &&
-                              !wants.asymmetry && !std::any_of(outputs.begin(), outputs.end(), is_profile);
+    const bool interpolants = phi_tables && served_alone;
     const bool runs = tables || interpolants;
 
     // Blocks of points taken by the threads one at a time: 64 points balance cheap and costly
@@ -156,12 +153,13 @@ void solve_batch(const BatchParams& P, const SolveOptions& options, const std::v
             try {
                 Metrics tm;
                 std::size_t nfev = 0;
-                if (tables && P.fill[i] == 0.5 && table_cache.metrics(m, P.Phi[i], options.rtol, &tm, &nfev)) {
+                if (tables && P.fill[i] == 0.5 && table_cache.metrics(m, P.Phi[i], options.rtol, &tm, &nfev) &&
+                    check_metrics(tm, options.rtol) == STATUS_OK) {
                     status[i] = STATUS_OK;
                     store(i, &tm, nfev, nullptr);
                     continue;
                 }
-                if (interpolants && P.fill[i] == 0.5 && phi_cache.metrics(m, P.Phi[i], options, wants.phi_wall, &tm)) {
+                if (interpolants && P.fill[i] == 0.5 && phi_cache.metrics(m, P.Phi[i], options, wanted(Output::phi_wall), &tm)) {
                     status[i] = STATUS_OK;
                     store(i, &tm, 0, nullptr);
                     continue;

@@ -1,5 +1,6 @@
 #include "drumseg/closure.hpp"
 
+#include <cfloat>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -82,9 +83,19 @@ ClosurePoint Closure::at(double u, double q, bool slope, bool derivative) const 
         r.exists = true;
     } else if (equal_amplification_) {
         // (A) is explicit: phi = c_a m_a u / (c_a m_a u + c_b u_b).
-        r.phi = c.gam / c.P;
-        r.dphi_du = derivative ? (c.gam_u * (1.0 - r.phi) + c.beta_c * r.phi) / c.P : NAN;
         r.exists = true;
+        if (c.P >= DBL_MIN && std::isfinite(c.P)) {
+            r.phi = c.gam / c.P;
+            r.dphi_du = derivative ? (c.gam_u * (1.0 - r.phi) + c.beta_c * r.phi) / c.P : NAN;
+        } else {
+            // Both terms underflow (p u << -700, or c_a, c_b near DBL_MIN): phi in logs,
+            // phi = 1 / (1 + e^L), L = ln(c_b/c_a) - p u + ln((1-u)/u), exact at u = 0, 1.
+            const double L = std::log(m.c_b) - std::log(m.c_a) - m.p * u + std::log1p(-u) - std::log(u);
+            r.phi = 1.0 / (1.0 + std::exp(L));
+            // dphi/du = phi (1-phi) (p + 1/(u(1-u))); at u = 0 or 1 the limit (c_b/c_a) e^{-p}
+            // or its inverse, which overflows here: the slope is astronomically steep.
+            r.dphi_du = !derivative ? NAN : (u > 0 && u < 1) ? r.phi * (1 - r.phi) * (m.p + 1 / (u * (1 - u))) : HUGE_VAL;
+        }
     } else if (std::isinf(q)) {
         // x -> +-1: divide the quadratic below by q.
         const double A2 = D * c.sigma, A1 = c.P - D * c.sigma, A0 = -c.gam;

@@ -120,9 +120,7 @@ PhiInterpolant::PhiInterpolant(const Mixture& m, const SolveOptions& options, bo
         if (!std::isfinite(phi_wall_low_) || !std::isfinite(phi_wall_high_)) return;
     }
     Wants wants;
-    wants.index = true;
-    wants.loading = wants.asymmetry = false;
-    wants.phi_wall = to_wall;
+    wants.asymmetry = false;  // (bed integrals and wall are always computed: solver.hpp)
     const std::vector<double> no_x;
     SolveOptions node = options;
     node.rtol = rtol * NODE_RTOL_FACTOR;

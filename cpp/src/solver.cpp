@@ -4,6 +4,7 @@
 #include <gsl/gsl_roots.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -98,7 +99,7 @@ int shoot_u0(Shooting& sh, double rtol, double* u0) {
         if (flo > 0) { hi = lo; fhi = flo; lo -= 2 * w; flo = loading_excess(lo, &sh); }
         else { lo = hi; flo = fhi; hi += 2 * w; fhi = loading_excess(hi, &sh); }
     }
-    if (sh.status != STATUS_OK) return sh.status > 0 ? sh.status : STATUS_SHOOTING_FAILED;
+    if (sh.status != STATUS_OK) return sh.status > 0 ? STATUS_BED_UNDEFINED : STATUS_SHOOTING_FAILED;
     if (!(flo * fhi <= 0)) return STATUS_SHOOTING_FAILED;
     if (flo == 0) { *u0 = sigmoid(lo); return STATUS_OK; }
     if (fhi == 0) { *u0 = sigmoid(hi); return STATUS_OK; }
@@ -120,7 +121,7 @@ int shoot_u0(Shooting& sh, double rtol, double* u0) {
     }
     *u0 = sigmoid(y_root);
     gsl_root_fsolver_free(solver);
-    if (sh.status != STATUS_OK) return sh.status > 0 ? sh.status : STATUS_SHOOTING_FAILED;
+    if (sh.status != STATUS_OK) return sh.status > 0 ? STATUS_BED_UNDEFINED : STATUS_SHOOTING_FAILED;
     if (status != GSL_SUCCESS) return STATUS_SHOOTING_FAILED;
     return STATUS_OK;
 }
@@ -170,22 +171,28 @@ std::vector<double> asymmetry_grid() {
     return t;
 }
 
+// With percolation (equal amplification only) the screening e^{p u_alpha} moves to the new
+// beta: phi_beta = c_b e^{-p} e^{p u'} u' / (c_b e^{-p} e^{p u'} u' + c_a (1-u')), u' = u_beta,
+// i.e. the same closure with c_a' / c_b' = (c_b / c_a) e^{-p}, p' = p: only the ratio matters
+// there (phi, the wall limit), taken in logs so that c_b e^{-p} cannot underflow. p = 0: the
+// plain exchange (the general closure depends on c_a, c_b themselves).
+Mixture labels_exchanged(const Mixture& m) {
+    const double c_ratio = m.p == 0.0 ? m.c_b : std::exp(std::log(m.c_b) - std::log(m.c_a) - m.p);
+    return Mixture{m.g_bb, m.g_ba, m.g_ab, m.g_aa, c_ratio, m.p == 0.0 ? m.c_a : 1.0, m.p, m.a};
+}
+
 // A trace of beta (Phi -> 1) would live in the digits of u ~ 1 on the ODE path: solve for
 // beta instead, exchanging the species' labels (exact for p = 0; S, P, Q and so F are
 // symmetric in the labels), and map back.
 // (p < 0 is left alone: exchanged, its screening layer at u_alpha ~ 1 - e^{p} becomes
 // resolvable in u_beta and stiff enough to stall msbdf, while unexchanged it is below the
-// rounding of u and harmless for p >= -50.)
-bool exchanges_labels(const Mixture& m, const Closure& closure, double Phi, Method method) {
-    const bool exchangeable = m.p == 0.0 || (closure.equal_amplification() && m.p > 0.0 && m.p < 700.0);
-    return Phi > 0.5 && exchangeable && method != Method::closed_form;
-}
-
-// With percolation (equal amplification only) the screening e^{p u_alpha} moves to the new
-// beta: phi_beta = c_b e^{-p} e^{p u'} u' / (c_b e^{-p} e^{p u'} u' + c_a (1-u')), u' = u_beta,
-// i.e. the same closure with c_a' = c_b e^{-p}, c_b' = c_a, p' = p.
-Mixture labels_exchanged(const Mixture& m) {
-    return Mixture{m.g_bb, m.g_ba, m.g_ab, m.g_aa, m.c_b * std::exp(-m.p), m.c_a, m.p, m.a};
+// rounding of u and harmless for p >= -50. Nor when c_a' would not be a normal number.)
+bool exchanges_labels(const Mixture& m, const Closure& closure, double Phi, bool method_is_closed_form) {
+    if (!(Phi > 0.5) || method_is_closed_form) return false;
+    if (m.p == 0.0) return true;
+    if (!(closure.equal_amplification() && m.p > 0.0 && m.p < 700.0)) return false;
+    const double c = labels_exchanged(m).c_a;
+    return c >= DBL_MIN && c <= DBL_MAX;
 }
 
 }  // namespace
@@ -196,9 +203,15 @@ Method resolved_method(const Mixture& mixture, double Phi, double fill, double r
     validate_rtol(rtol);
     const Closure closure(mixture);
     const Method method = choose_method(closure, Phi, rtol);
-    if (!exchanges_labels(mixture, closure, Phi, method)) return method;
+    if (!exchanges_labels(mixture, closure, Phi, method == Method::closed_form)) return method;
     return choose_method(Closure(labels_exchanged(mixture)), 1.0 - Phi, rtol);  // as solve_exchanged's solve
 }
+
+namespace {
+bool all_finite(const std::vector<double>& v) {
+    return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+}
+}  // namespace
 
 PointSolver::PointSolver(const SolveOptions& options) : opts_(options) {
     disable_gsl_abort();
@@ -278,7 +291,7 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
         throw std::invalid_argument(
             "method 'closed-form' needs the surface scene (equal amplification and p = 0); use 'auto' or an "
             "ODE stepper");
-    if (exchanges_labels(mixture, closure, Phi, method))
+    if (exchanges_labels(mixture, closure, Phi, method == Method::closed_form))
         return solve_exchanged(mixture, Phi, fill_fraction, flow, x, wants);
     const double atol = options.atol > 0 ? options.atol : options.rtol * std::fmin(Phi, 1.0 - Phi);
     SpeciesPath* path = &path_for(method, atol);
@@ -298,6 +311,7 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
         status = shoot_u0(sh, options.rtol, &u0);
         have_dep = method != Method::closed_form && status == STATUS_OK && sigmoid(sh.y_last[0]) == u0;
         if (have_dep) dep_shot = sh.r_last;
+        sol.nfev += sh.nfev;
         if (status != STATUS_OK) {
             // No loading-consistent profile: nothing to show but the reason.
             blank_profile(sol, x);
@@ -308,7 +322,6 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
             sol.message = status_message(status);
             return sol;
         }
-        sol.nfev += sh.nfev;
     }
 
     // Split requested points by half; symmetric closures serve x < 0 from x > 0.
@@ -326,20 +339,33 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
     t_dep.insert(t_dep.end(), t_asym.begin(), t_asym.end());
     t_ero.insert(t_ero.end(), t_asym.begin(), t_asym.end());
 
-    const unsigned integrals = (wants.loading ? LOADING_M1 : 0u) | (wants.index ? INDEX_M2 : 0u);
-    std::vector<double> u_dep, u_ero;
-    // Non-autonomous scenes need u at the wall for phi_wall.
-    const bool to_wall = wants.phi_wall && !symmetric;
-    const bool reuse = have_dep && t_dep.empty() && !to_wall;
+    // The metrics' pass over the deposition half is the same whatever is asked for: both bed
+    // integrals (the loading guard needs M1), on to the wall in non-autonomous scenes (a model
+    // limit there leaves no bed), and no stops at profile points (they would change the steps):
+    // so a point's status and metrics do not depend on the outputs or the x asked for.
+    const bool to_wall = !symmetric;
+    const bool reuse = have_dep && !to_wall;
     const HalfResult dep =
-        reuse ? dep_shot : half_at(*path, closure, u0, +1, t_dep, u_dep, fill, Phi, integrals, to_wall);
+        reuse ? dep_shot : path->half(closure, u0, +1, nullptr, nullptr, 0, fill, Phi, BOTH_INTEGRALS, to_wall);
     if (!reuse) sol.nfev += dep.nfev;  // (a reused half is counted in the shooting's work)
-    status = combine_status(status, dep.status);
+    // A model limit before the wall on the deposition half: the profile up to there, no metrics.
+    status = combine_status(status, dep.status > 0 ? STATUS_BED_UNDEFINED : dep.status);
+    // The profile (and the asymmetry grid) on the deposition half: a second pass, when asked for.
+    std::vector<double> u_dep, u_ero;
+    if (!t_dep.empty()) {
+        // (with the integrals too: their error control keeps u's steps as fine as the metrics')
+        const unsigned integrals = method == Method::closed_form ? NO_INTEGRALS : BOTH_INTEGRALS;
+        const HalfResult r = half_at(*path, closure, u0, +1, t_dep, u_dep, fill, Phi, integrals);
+        sol.nfev += r.nfev;
+        status = combine_status(status, r.status > 0 ? STATUS_BED_UNDEFINED : r.status);
+        if (r.status == STATUS_OK && !all_finite(u_dep)) status = combine_status(status, STATUS_NOT_FINITE);
+    }
     HalfResult ero;
     if (!symmetric && !t_ero.empty()) {
         ero = half_at(*path, closure, u0, -1, t_ero, u_ero, fill, Phi, NO_INTEGRALS);
         sol.nfev += ero.nfev;
         status = combine_status(status, ero.status);
+        if (ero.status == STATUS_OK && !all_finite(u_ero)) status = combine_status(status, STATUS_NOT_FINITE);
     }
 
     // Profile at the requested x.
@@ -362,30 +388,11 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
     Metrics& m = sol.metrics;
     m.u0 = u0;
     m.phi_core = closure.at(u0, 0.0).phi;
-    if (wants.phi_wall) {
-        // Autonomous scenes: the direction of u(t) never changes, u0 decides the limit.
-        const bool known = symmetric || dep.status == STATUS_OK;
-        m.phi_wall = known ? closure.at(closure.wall_limit(symmetric ? u0 : dep.u_end), HUGE_VAL).phi : NAN;
-    }
-    // Whole-bed area average, the dead core (at Phi) included: dA = W e^{-t} dt.
-    // The integrals need the whole deposition half.
-    const bool integrals_ok = dep.status == STATUS_OK && std::isfinite(u0);
-    if (wants.index) {
-        const double variance = 2.0 * dep.M2 / fill.area_bed;
-        m.index = integrals_ok ? std::sqrt(std::fmax(0.0, variance / (Phi * (1.0 - Phi)))) : NAN;
-        m.lacey = 1.0 - m.index * m.index;
-    }
-    // Mean composition of the circulating bed minus Phi, from the minority's integral.
-    const double mean_excess = Phi <= 0.5 ? dep.M1 / (fill.area_circ / 2) - Phi
-                                          : (1.0 - Phi) - dep.M1c / (fill.area_circ / 2);
-    if (wants.loading) m.loading_residual = integrals_ok ? mean_excess : NAN;
-    // The ODE carries M1 at no cost: the loading identity guards against an integration that
-    // went wrong without GSL noticing (extreme stiffness, e.g. p <= -100).
-    if (method != Method::closed_form && integrals_ok && integrals != NO_INTEGRALS &&
-        std::fabs(mean_excess) > 1e3 * options.rtol * std::fmin(Phi, 1.0 - Phi) + 1e-13) {
-        status = STATUS_CONSERVATION;
-        m.index = m.lacey = m.loading_residual = NAN;
-    }
+    // Autonomous scenes: the direction of u(t) never changes, u0 decides the limit.
+    m.phi_wall = closure.at(closure.wall_limit(symmetric ? u0 : dep.u_end), HUGE_VAL).phi;
+    m.index = index_of_variance(bed_variance(dep.M2, fill), Phi);
+    m.loading_residual = loading_residual(dep.M1, dep.M1c, Phi, fill);
+    status = combine_status(status, check_loading(m.loading_residual, Phi, options.rtol));
     if (asymmetric_metric) {
         double worst = 0.0;
         for (std::size_t j = 0; j < t_asym.size(); ++j) {
@@ -399,6 +406,10 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
         }
         m.asymmetry = worst;
     }
+    status = combine_status(status, check_metrics(m, options.rtol));
+
+    if (!status_success(status))
+        m.u0 = m.index = m.lacey = m.phi_core = m.phi_wall = m.asymmetry = m.loading_residual = NAN;
 
     // Velocity and active-layer content, only when a Flow is given.
     if (flow) {

@@ -13,9 +13,9 @@ const char* status_message(int status) {
                    "section 2): NaN there, valid=False; the composition-dependent velocity, integrated from "
                    "x = -1 through that region, is undefined (v, R NaN)";
         case STATUS_PROFILE_LEAVES:
-            return "outside the validity band the closure drives u_alpha out of [0, 1] (it would deposit a "
-                   "species absent from the layer; model limit, MODEL.md section 2): NaN from there on, and "
-                   "metrics that need the whole deposition half are NaN";
+            return "outside the validity band the closure drives u_alpha out of [0, 1] on the erosion half (it "
+                   "would deposit a species absent from the layer; model limit, MODEL.md section 2): NaN there "
+                   "from that point on; deposition half and metrics intact";
         case STATUS_NMAX: return "ODE step limit nmax reached";
         case STATUS_HMIN: return "ODE step size fell below hmin";
         case STATUS_ODE_FAILED: return "the ODE integration failed";
@@ -26,6 +26,14 @@ const char* status_message(int status) {
             return "the loading condition (a conservation identity) is violated by more than 1000 rtol of the "
                    "trace species: the integration is not to be trusted here (extreme parameters)";
         case STATUS_INVALID_INPUT: return "parameters outside the model's ranges";
+        case STATUS_BED_UNDEFINED:
+            return "on the deposition half the closure has no root in [0, 1] or drives u_alpha out of [0, 1] "
+                   "before the wall (model limit, MODEL.md section 2): the bed integrals, and so u0 (fill != "
+                   "1/2), index, lacey, phi_wall and loading_residual, are undefined; the profile is NaN from "
+                   "there on";
+        case STATUS_NOT_FINITE:
+            return "a metric came out NaN, infinite or outside its range although the integration reported "
+                   "success (rounding at extreme parameters): the point is not to be trusted";
         default: return "unknown status";
     }
 }

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "drumseg/gsl_errors.hpp"
+#include "drumseg/metrics.hpp"
 
 namespace drumseg {
 
@@ -168,7 +169,7 @@ bool VarianceTables::metrics(const Mixture& m, double Phi, double rtol, Metrics*
     double B = 0.0;
     if (!table->variance(Phi, &B, nfev)) return false;
     out->u0 = Phi;  // exact at half fill (MODEL.md section 4)
-    out->index = std::sqrt(std::fmax(0.0, B / (Phi * (1.0 - Phi))));
+    out->index = index_of_variance(B, Phi);  // B: the bed variance at half fill (no dead core)
     out->lacey = 1.0 - out->index * out->index;
     out->phi_core = closure.at(Phi, 0.0, false).phi;
     out->phi_wall = closure.at(u_f, HUGE_VAL, false).phi;

@@ -88,7 +88,7 @@ TEST_CASE("solve_batch: per-point results equal single solves, for 1 and 2 worke
         const Mixture m{g_aa[i], g_ab[i], g_ba[i], g_bb[i], c_a[i], c_b[i], p[i], a[i]};
         // The batch asks only for what its outputs need (no asymmetry, no phi_wall).
         Wants wants;
-        wants.asymmetry = wants.phi_wall = false;
+        wants.asymmetry = false;
         const Solution s = solve(m, Phi[i], fill[i], nullptr, {}, o, wants);
         CHECK(st[0][i] == s.status);
         CHECK(res[0][0][i] == s.metrics.u0);

@@ -92,13 +92,17 @@ TEST_CASE("batch over wide random parameters: physical or flagged, thread-indepe
         ++outcomes[s1[i]];
         const double u0 = one[0][i], index = one[1][i], core = one[2][i], wall = one[3][i];
         if (s1[i] < 0) {
+            if (s1[i] != STATUS_BED_UNDEFINED)  // which extremes fail: shown, not hidden
+                WARN("status " << s1[i] << " at g = " << c.g_aa[i] << ", " << c.g_ab[i] << ", " << c.g_ba[i] << ", "
+                               << c.g_bb[i] << " c = " << c.c_a[i] << ", " << c.c_b[i] << " p = " << c.p[i]
+                               << " a = " << c.a[i] << " Phi = " << c.Phi[i] << " fill = " << c.fill[i]);
             REQUIRE(std::isnan(index));  // a failed solve is NaN and says so
             continue;
         }
-        // A model limit (status > 0) on the erosion half leaves the deposition-half metrics
-        // defined; on the deposition half they are NaN. Either way the status says why.
-        if (s1[i] > 0 && std::isnan(index)) continue;
+        // A success carries its metrics (a model limit on the deposition half is -9, a failure);
+        // status 1-3 describe the erosion half only.
         REQUIRE(std::isfinite(index));
+        REQUIRE(std::isfinite(one[5][i]));
         REQUIRE(u0 >= 0.0);
         REQUIRE(u0 <= 1.0);
         REQUIRE(index >= 0.0);
@@ -109,10 +113,10 @@ TEST_CASE("batch over wide random parameters: physical or flagged, thread-indepe
         REQUIRE(wall <= 1.0);
         if (c.g_aa[i] == c.g_ba[i] && c.g_ab[i] == c.g_bb[i]) REQUIRE(one[4][i] == 0.0);
     }
-    // Failed solves (status < 0) must stay rare even at these extremes.
+    // Numerical failures (status < 0, not the model limit -9) must stay rare even at these extremes.
     int failed = 0;
     for (const auto& kv : outcomes) {
-        if (kv.first < 0) failed += kv.second;
+        if (kv.first < 0 && kv.first != STATUS_BED_UNDEFINED) failed += kv.second;
         WARN("status " << kv.first << ": " << kv.second << " points");
     }
     CHECK(failed <= 8);

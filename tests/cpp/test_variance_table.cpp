@@ -27,7 +27,7 @@ double closed_form_B(const Mixture& m, double Phi) {
     o.rtol = 1e-12;
     o.method = Method::closed_form;
     Wants w;
-    w.loading = w.asymmetry = w.phi_wall = false;
+    w.asymmetry = false;
     const Solution s = solve(m, Phi, 0.5, nullptr, {}, o, w);
     REQUIRE(s.status == 0);
     return s.metrics.index * s.metrics.index * Phi * (1 - Phi);

@@ -111,3 +111,130 @@ def test_choose_method_is_what_auto_runs():
         _core.choose_method(_core.Mixture(1, 1, 1, 1, 1, 1), 1.5, 0.5, 1e-8)
     with pytest.raises(ValueError, match="fill"):
         _core.choose_method(_core.Mixture(1, 1, 1, 1, 1, 1), 0.5, 0.0, 1e-8)
+
+
+# ---------------------------------------------------------------- no wrong success (issue 14 items 1, 3, 9)
+METRICS = ("u0", "index", "lacey", "phi_core", "phi_wall", "asymmetry", "loading_residual")
+
+
+def _mixture(g_aa=1.0, g_ab=1.0, g_ba=1.0, g_bb=1.0, c_a=1.0, c_b=1.0, p=0.0, a=1.0):
+    return _core.Mixture(g_aa, g_ab, g_ba, g_bb, c_a, c_b, p=p, a=a)
+
+
+def _assert_honest(r, Phi, rtol, label):
+    """A success carries finite metrics in range, and the loading identity to 1000 rtol."""
+    if r["status"] < 0:
+        assert all(np.isnan(r[k]) for k in METRICS if k != "asymmetry"), label
+        return
+    for k in ("u0", "index", "lacey", "phi_core", "phi_wall"):
+        assert 0.0 <= r[k] <= 1.0, (label, k, r[k], r["status"])
+    assert np.isfinite(r["asymmetry"]) and r["asymmetry"] >= 0, label
+    assert abs(r["loading_residual"]) <= 1e3 * rtol * min(Phi, 1 - Phi) + 1e-13, (label, r["loading_residual"])
+    if r["status"] == 0:  # no model limit: the whole profile is there
+        assert np.isfinite(r["u_alpha"]).all(), (label, r["u_alpha"])
+
+
+X = np.array([-0.9, -0.3, 0.0, 0.2, 0.6, 0.95])
+
+
+@pytest.mark.parametrize("label, mixture, Phi", [
+    ("percolation(-1000)", _mixture(p=-1000.0), 0.3),
+    ("percolation(-745)", _mixture(p=-745.0), 0.3),
+    ("surface(1.3e301)", _mixture(c_a=1.3e301), 0.3),
+    ("surface(1e-310)", _mixture(c_a=1e-310), 0.3),
+    ("size(-0.9999999999999999)", _mixture(g_ab=1 - 0.9999999999999999, g_ba=1 + 0.9999999999999999), 0.3),
+    ("limits.md general", _mixture(3.3045, 109.17, 22.848, 0.1549, 0.4902, 0.16077, a=0.004554), 0.5),
+])
+@pytest.mark.parametrize("fill", [0.5, 0.3, 0.7])
+def test_issue_examples_are_honest(label, mixture, Phi, fill):
+    r = _core.solve(mixture, Phi, fill, None, X, rtol=1e-8)
+    _assert_honest(r, Phi, 1e-8, label)
+
+
+def test_percolation_far_below_underflow_is_fully_segregated():
+    # p -> -inf: phi = 0 wherever u < 1 (alpha never captured until the layer is pure alpha),
+    # so the bed is pure beta with the alpha at the wall: fully segregated, index -> 1. At
+    # p = -1000 e^{p u} underflows for every u > 0.745: the closure must still give phi(1) = 1.
+    for p in (-745.0, -1000.0, -5000.0):
+        r = _core.solve(_mixture(p=p), 0.3, 0.5, None, X, rtol=1e-8)
+        assert r["status"] >= 0, (p, r["message"])
+        assert r["index"] > 0.9999 and r["phi_wall"] == 1.0, (p, r["index"])
+
+
+def test_percolation_negative_p_index_at_most_one():
+    rng = np.random.default_rng(9)
+    for _ in range(60):
+        p, Phi = -10 ** rng.uniform(0, 3), float(rng.uniform(0.01, 0.99))
+        fill, rtol = float(rng.uniform(0.05, 0.95)), float(rng.choice([1e-4, 1e-6, 1e-8]))
+        r = _core.solve(_mixture(p=p), Phi, fill, None, X, rtol=rtol)
+        _assert_honest(r, Phi, rtol, (p, Phi, fill, rtol))
+
+
+def test_tiny_capture_coefficients_are_accepted():
+    # percolation(600, gamma_c=1e-100): only c_a / c_b matters there; the exchanged labels
+    # (Phi > 1/2) must not underflow c_b e^{-p} to 0 and refuse the point.
+    for Phi in (0.3, 0.7, 0.999):
+        r = _core.solve(_mixture(c_a=1e-100, c_b=1e-100, p=600.0), Phi, 0.5, None, X)
+        ref = _core.solve(_mixture(p=600.0), Phi, 0.5, None, X)
+        assert r["status"] == 0 and ref["status"] == 0
+        assert abs(r["index"] - ref["index"]) <= 1e-6, (Phi, r["index"], ref["index"])
+    with pytest.raises(ValueError, match=r"got -1e-100\b"):
+        _mixture(c_a=-1e-100)
+    with pytest.raises(ValueError, match=r"got 1\.5$"):
+        _core.solve(_mixture(), 1.5, 0.5, None, X)
+
+
+def _random_columns(rng, n):
+    """Every scene over wide ranges (the C++ random batch's box, plus p < 0 and tiny fills)."""
+    cols = {k: np.ones(n) for k in ("g_aa", "g_ab", "g_ba", "g_bb", "c_a", "c_b", "a")}
+    cols["p"] = np.zeros(n)
+    scene = rng.integers(0, 4, n)
+    g, gc = 10 ** rng.uniform(-3, 3, n), 10 ** rng.uniform(-3, 3, n)
+    th = rng.uniform(-0.99, 0.99, n)
+    for k in ("g_aa", "g_ab", "g_ba", "g_bb"):
+        cols[k] = g.copy()
+    cols["c_a"], cols["c_b"] = gc.copy(), gc.copy()
+    s0, s1, s2, s3 = (scene == k for k in range(4))
+    cols["c_a"][s0] *= 10 ** rng.uniform(-6, 6, s0.sum())
+    cols["g_ab"][s1] *= 1 + th[s1]
+    cols["g_ba"][s1] *= 1 - th[s1]
+    cols["p"][s2] = rng.choice([-1, 1], s2.sum()) * 10 ** rng.uniform(-3, np.log10(700), s2.sum())
+    for k in ("g_aa", "g_ab", "g_ba", "g_bb", "c_a", "c_b"):
+        cols[k][s3] = 10 ** rng.uniform(-3, 3, s3.sum())
+    cols["p"][s3] = rng.uniform(-2, 2, s3.sum())
+    cols["a"] = 10 ** rng.uniform(-1, 1, n)
+    Phi = 10 ** rng.uniform(-6, np.log10(0.5), n)
+    cols["Phi"] = np.where(rng.random(n) < 0.5, Phi, 1 - Phi)
+    cols["fill"] = np.where(rng.random(n) < 0.3, 0.5, rng.uniform(0.01, 0.99, n))
+    return cols
+
+
+def test_random_successes_are_honest_and_status_ignores_outputs():
+    """Randomized: a success never carries a NaN/out-of-range metric or a loading beyond the
+    guard, and a point's status is the same whatever outputs are asked for (asymmetry aside,
+    which adds the erosion half: only its model-limit codes 1-3 may appear then)."""
+    rng = np.random.default_rng(1414)
+    n, rtol = 400, 1e-6
+    cols = _random_columns(rng, n)
+    subsets = [["u0"], ["index"], ["phi_wall"], ["loading_residual"], ["lacey", "phi_core"],
+               ["u0", "index", "lacey", "phi_core", "phi_wall", "loading_residual", "nfev"]]
+    runs = [_core.solve_batch(cols, s, rtol=rtol, workers=2, nmax=20000) for s in subsets]
+    full = _core.solve_batch(cols, list(_core.output_names()), rtol=rtol, workers=2, nmax=20000)
+    for r in runs[1:]:
+        np.testing.assert_array_equal(r["status"], runs[0]["status"])
+    # with asymmetry (the erosion half) success/failure is unchanged
+    np.testing.assert_array_equal(full["status"] >= 0, runs[0]["status"] >= 0)
+    ok = full["status"] >= 0
+    for k in ("u0", "index", "lacey", "phi_core", "phi_wall"):
+        v = full[k][ok]
+        assert np.all((v >= 0) & (v <= 1)), k
+        np.testing.assert_array_equal(np.isnan(full[k]), ~ok)
+    bound = 1e3 * rtol * np.minimum(cols["Phi"], 1 - cols["Phi"]) + 1e-13
+    assert np.all(np.abs(full["loading_residual"][ok]) <= bound[ok])
+    # the outputs that several runs share are equal bit for bit
+    for r, s in zip(runs, subsets):
+        for k in s:
+            np.testing.assert_array_equal(r[k], runs[-1][k])
+    # numerical failures stay rare (model limits -9 and invalid -7 aside)
+    failed = (full["status"] < 0) & (full["status"] != -9)
+    assert failed.sum() <= 0.03 * n, dict(zip(*np.unique(full["status"], return_counts=True)))

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "drumseg/closure.hpp"
+#include "drumseg/metrics.hpp"
 #include "drumseg/methods.hpp"
 #include "drumseg/velocity.hpp"
 
@@ -22,17 +23,10 @@ struct SolveOptions {
     double hmin = 1e-14;
 };
 
-// What to compute; a map asks only for what it stores.
+// What to compute beyond what every point needs: the bed integrals, the loading guard and the
+// deposition half to the wall are always computed, so that the status does not depend on it.
 struct Wants {
-    bool index = true;       // index, lacey
-    bool loading = true;     // loading_residual (the conservation check)
-    bool asymmetry = true;   // only costs work in asymmetric scenes
-    bool phi_wall = true;
-};
-
-struct Metrics {
-    double u0 = 0.0, index = 0.0, lacey = 1.0, phi_core = 0.0, phi_wall = 0.0;
-    double asymmetry = 0.0, loading_residual = 0.0;
+    bool asymmetry = true;  // the erosion half on a shared grid: only costs work in asymmetric scenes
 };
 
 struct Solution {

@@ -16,8 +16,12 @@ enum Status : int {
     STATUS_VELOCITY_FAILED = -6,
     STATUS_INVALID_INPUT = -7,   // a map point outside the model's parameter ranges
     STATUS_CONSERVATION = -8,    // the loading identity is violated: the integration is not to be trusted
+    STATUS_BED_UNDEFINED = -9,   // model limit on the deposition half: no bed integrals, no metrics
+    STATUS_NOT_FINITE = -10,     // a metric came out NaN, infinite or outside its range: not to be trusted
 };
 
+// Codes 1-3 (success) describe the erosion half's profile: its NaN part; every metric of a
+// success is finite and in range, and the failures (< 0) do not depend on the outputs asked for.
 const char* status_message(int status);
 inline bool status_success(int status) { return status >= 0; }
 // The outcome of two parts: a failure wins, else the more severe model limit.
