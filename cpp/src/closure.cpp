@@ -102,7 +102,8 @@ ClosurePoint Closure::at(double u, double q, bool slope, bool derivative) const 
         const double disc = A1 * A1 - 4 * A2 * A0;
         if (!(disc >= 0)) return r;
         const double sq = std::sqrt(disc);
-        r.phi = A1 >= 0 ? -2 * A0 / (A1 + sq) : (-A1 + sq) / (2 * A2);
+        // (A1 + sq = 0 only with A0 = 0, e.g. u = 0: the root phi = 0, as in the finite-q branch)
+        r.phi = A1 >= 0 ? ((A1 + sq) > 0 ? -2 * A0 / (A1 + sq) : 0.0) : (-A1 + sq) / (2 * A2);
         r.exists = clamp_unit(r.phi);
         r.dphi_du = NAN;  // not needed at the wall
     } else {

@@ -5,13 +5,20 @@
 namespace drumseg {
 
 namespace {
-struct Entry { const char* name; Method method; };
-constexpr Entry METHODS[] = {
-    {"auto", Method::automatic}, {"closed-form", Method::closed_form},
-    {"rk8pd", Method::rk8pd},    {"rkck", Method::rkck},
-    {"rkf45", Method::rkf45},    {"rk4imp", Method::rk4imp},
-    {"msbdf", Method::msbdf},
+// The one table of methods: name, enumerator, GSL step type (none for auto and closed-form),
+// in the order of enum Method.
+struct Entry {
+    const char* name;
+    Method method;
+    const gsl_odeiv2_step_type* const* step;  // (GSL's step types are pointers to globals)
 };
+const Entry METHODS[] = {
+    {"auto", Method::automatic, nullptr},          {"closed-form", Method::closed_form, nullptr},
+    {"rk8pd", Method::rk8pd, &gsl_odeiv2_step_rk8pd}, {"rkck", Method::rkck, &gsl_odeiv2_step_rkck},
+    {"rkf45", Method::rkf45, &gsl_odeiv2_step_rkf45}, {"rk4imp", Method::rk4imp, &gsl_odeiv2_step_rk4imp},
+    {"msbdf", Method::msbdf, &gsl_odeiv2_step_msbdf},
+};
+static_assert(sizeof(METHODS) / sizeof(METHODS[0]) == METHOD_COUNT, "one entry per Method");
 }  // namespace
 
 Method method_from_name(const std::string& name) {
@@ -38,5 +45,11 @@ std::string method_name(Method m) {
 }
 
 bool is_implicit(Method m) { return m == Method::rk4imp || m == Method::msbdf; }
+
+const gsl_odeiv2_step_type* gsl_step_type(Method m) {
+    const Entry& e = METHODS[static_cast<int>(m)];
+    if (!e.step) throw std::invalid_argument("method must name an ODE stepper for the species ODE");
+    return *e.step;
+}
 
 }  // namespace drumseg

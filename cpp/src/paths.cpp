@@ -51,7 +51,6 @@ public:
         s_ = closure.surface_ratio();
         y0_ = logit(u0);
         u0_ = u0;
-        closure_ = &closure;
         iterations_ = 0;
         for (std::size_t k = 0; k < n; ++k) u_out[k] = u_at(t_sorted[k]);
         res.u_end = u_at(T_WALL);
@@ -86,7 +85,6 @@ private:
 
     OdeOptions opts_;
     gsl_integration_workspace* ws_ = nullptr;
-    const Closure* closure_ = nullptr;
     double s_ = 1.0, y0_ = 0.0, u0_ = 0.5;
     int iterations_ = 0;
 };

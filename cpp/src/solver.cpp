@@ -59,7 +59,7 @@ struct Shooting {
     // The two latest evaluations: gsl_root_fsolver_set evaluates the bracket's ends again,
     // which the bracket search has just done; and the latest one is the root's residual.
     double y_last[2] = {NAN, NAN}, f_last[2] = {NAN, NAN};
-    HalfResult r_last;  // the latest evaluation's half (at y_last[0])
+    HalfResult r_last{};  // the latest evaluation's half (at y_last[0])
 };
 
 // Relative excess of the minority species in the circulating bed: its own integral when
@@ -125,6 +125,18 @@ int shoot_u0(Shooting& sh, double rtol, double* u0) {
     if (status != GSL_SUCCESS) return STATUS_SHOOTING_FAILED;
     return STATUS_OK;
 }
+
+// |d f / d(u0 / m)| at the root, m = min(Phi, 1-Phi): how much the relative excess of the
+// minority changes per relative change of u0, from the shooting's last two evaluations.
+double loading_sensitivity(const Shooting& sh, double Phi) {
+    const double dy = sh.y_last[0] - sh.y_last[1], df = sh.f_last[0] - sh.f_last[1];
+    if (!(std::isfinite(dy) && std::isfinite(df)) || dy == 0.0) return 1.0;  // no estimate: trust rtol
+    const double u0 = sigmoid(sh.y_last[0]);
+    return std::fabs(df / dy) * std::fmin(Phi, 1.0 - Phi) / (u0 * (1.0 - u0));
+}
+
+// Below this an ODE tolerance is not met in double precision.
+constexpr double MIN_ODE_RTOL = 1e-14;
 
 // Index order that sorts v ascending.
 std::vector<std::size_t> argsort(const std::vector<double>& v) {
@@ -309,9 +321,27 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
     if (!fill.half()) {
         Shooting sh{path, &closure, &fill, Phi};
         status = shoot_u0(sh, options.rtol, &u0);
-        have_dep = method != Method::closed_form && status == STATUS_OK && sigmoid(sh.y_last[0]) == u0;
-        if (have_dep) dep_shot = sh.r_last;
         sol.nfev += sh.nfev;
+        // u0 is as accurate as the loading excess f(u0) over its slope: where the loading
+        // hardly depends on u0 (a nearly fully segregated bed) the same integration error moves
+        // u0 by more than rtol of the trace. Shoot again with the ODE tolerance tightened by
+        // that slope, or say that rtol cannot be reached (STATUS_TOLERANCE).
+        const double sigma = status == STATUS_OK ? loading_sensitivity(sh, Phi) : 1.0;
+        if (sigma < 0.5) {
+            const double rtol_ode = options.rtol * sigma / 2;
+            if (rtol_ode < MIN_ODE_RTOL) {
+                status = STATUS_TOLERANCE;
+            } else {
+                path->set_tolerances(rtol_ode, rtol_ode * std::fmin(Phi, 1.0 - Phi));
+                sh = Shooting{path, &closure, &fill, Phi};
+                status = shoot_u0(sh, rtol_ode, &u0);
+                sol.nfev += sh.nfev;
+                path->set_tolerances(options.rtol, atol);
+            }
+        }
+        have_dep = method != Method::closed_form && status == STATUS_OK && sigmoid(sh.y_last[0]) == u0 &&
+                   sigma >= 0.5;
+        if (have_dep) dep_shot = sh.r_last;
         if (status != STATUS_OK) {
             // No loading-consistent profile: nothing to show but the reason.
             blank_profile(sol, x);

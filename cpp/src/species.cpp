@@ -33,7 +33,13 @@ double bed_weight(const Fill& fill, double t) {
     return W * 0.5 * std::exp(-t);
 }
 
-// pred7 in t: du/dt = u - phi(u, x(t)); dM1/dt = phi W e^{-t}/2; dM2/dt = (phi-Phi)^2 W e^{-t}/2.
+// The loading integral is carried for the minority species (alpha when Phi <= 1/2, else beta):
+// its error control is then relative to the trace's own inventory, which area_circ/2 - M1 would
+// lose to cancellation when Phi -> 1 (p < 0 and general mixtures are not label-exchanged).
+bool beta_is_minority(double Phi) { return Phi > 0.5; }
+
+// pred7 in t: du/dt = u - phi(u, x(t)); dM/dt = phi_min W e^{-t}/2 with phi_min = phi (Phi <= 1/2)
+// or 1 - phi; dM2/dt = (phi-Phi)^2 W e^{-t}/2.
 int species_rhs(double t, const double y[], double dydt[], void* params) {
     Rhs& r = *static_cast<Rhs*>(params);
     ++r.nfev;
@@ -59,7 +65,7 @@ int species_rhs(double t, const double y[], double dydt[], void* params) {
     if (r.fill) {
         const double w = bed_weight(*r.fill, t);
         const double dphi = c.phi - r.Phi;
-        dydt[1] = c.phi * w;
+        dydt[1] = (beta_is_minority(r.Phi) ? 1.0 - c.phi : c.phi) * w;
         dydt[2] = dphi * dphi * w;
     } else {
         dydt[1] = dydt[2] = 0.0;
@@ -81,7 +87,7 @@ int species_jac(double t, const double y[], double* dfdy, double dfdt[], void* p
     dfdy[0] = 1.0 - c.dphi_du;  // also beyond [0, 1], where the rhs is continued linearly
     if (r.fill) {
         const double w = bed_weight(*r.fill, t);
-        dfdy[3] = c.dphi_du * w;
+        dfdy[3] = (beta_is_minority(r.Phi) ? -c.dphi_du : c.dphi_du) * w;
         dfdy[6] = 2.0 * (c.phi - r.Phi) * c.dphi_du * w;
     }
     // The explicit t-dependence is not needed by msbdf/rk4imp for accuracy; GSL uses
@@ -92,17 +98,6 @@ int species_jac(double t, const double y[], double* dfdy, double dfdt[], void* p
 
 // a_y such that rtol * a_y |y| = 4 DBL_EPSILON |y|.
 double rounding_a_y(double rtol) { return 4.0 * 2.220446049250313e-16 / rtol; }
-
-const gsl_odeiv2_step_type* step_type(Method m) {
-    switch (m) {
-        case Method::rk8pd: return gsl_odeiv2_step_rk8pd;
-        case Method::rkck: return gsl_odeiv2_step_rkck;
-        case Method::rkf45: return gsl_odeiv2_step_rkf45;
-        case Method::rk4imp: return gsl_odeiv2_step_rk4imp;
-        case Method::msbdf: return gsl_odeiv2_step_msbdf;
-        default: throw std::invalid_argument("method must name an ODE stepper for the species ODE");
-    }
-}
 
 // driver_apply, restarted from the last good state when GSL reports a plain failure:
 // the implicit steppers' Newton iteration can give up where the state barely moves
@@ -139,8 +134,13 @@ SpeciesIntegrator::SpeciesIntegrator(const OdeOptions& opts) : opts_(opts), impl
     // a smaller floor so that a nearly mixed bed keeps its index digits.
     // A small a_y keeps the per-step tolerance above the rounding of u near 1 (4 ulp),
     // where an absolute floor rtol * min(Phi, 1-Phi) could never be met.
-    static const double scale_abs[3] = {1.0, 1.0, 1e-4};
-    impl_->driver = gsl_odeiv2_driver_alloc_scaled_new(&impl_->sys, step_type(opts.stepper), 1e-3, opts.atol,
+    // The loading integral's floor, 1e-2 atol per step, adds up over the steps: at 1 atol a
+    // thousand msbdf steps left u0 (from the loading) 800 rtol off the trace's composition
+    // (p < 0, small Phi and fill); rk4imp's Newton test cannot meet the smaller floor (it
+    // misreads rounding-level changes of M1) and keeps 1 atol.
+    const double m1_floor = opts.stepper == Method::rk4imp ? 1.0 : 1e-4;
+    const double scale_abs[3] = {1.0, m1_floor, 1e-4};
+    impl_->driver = gsl_odeiv2_driver_alloc_scaled_new(&impl_->sys, gsl_step_type(opts.stepper), 1e-3, opts.atol,
                                                        opts.rtol, rounding_a_y(opts.rtol), 1.0, scale_abs);
     if (!impl_->driver) throw std::runtime_error("GSL could not allocate the ODE driver");
     gsl_odeiv2_driver_set_nmax(impl_->driver, opts.nmax);
@@ -226,9 +226,10 @@ HalfResult SpeciesIntegrator::integrate(const Closure& closure, double u0, int s
     }
     if (res.status == STATUS_OK) res.t_stop = t;
     res.u_end = std::fmin(1.0, std::fmax(0.0, y[0]));
-    res.M1 = y[1];
+    const double half_circ = fill ? fill->area_circ / 2 : 0.0;
+    res.M1 = !fill ? 0.0 : beta_is_minority(Phi) ? half_circ - y[1] : y[1];
     res.M2 = y[2];
-    res.M1c = fill ? fill->area_circ / 2 - y[1] : 0.0;
+    res.M1c = !fill ? 0.0 : beta_is_minority(Phi) ? y[1] : half_circ - y[1];
     res.nfev = im.rhs.nfev;
     return res;
 }

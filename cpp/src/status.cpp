@@ -31,6 +31,9 @@ const char* status_message(int status) {
                    "before the wall (model limit, MODEL.md section 2): the bed integrals, and so u0 (fill != "
                    "1/2), index, lacey, phi_wall and loading_residual, are undefined; the profile is NaN from "
                    "there on";
+        case STATUS_TOLERANCE:
+            return "u0 cannot be found to rtol: the loading condition hardly depends on it (a nearly fully "
+                   "segregated bed), so that an ODE tolerance below 1e-14 would be needed";
         case STATUS_NOT_FINITE:
             return "a metric came out NaN, infinite or outside its range although the integration reported "
                    "success (rounding at extreme parameters): the point is not to be trusted";

@@ -22,7 +22,6 @@ TEST_CASE("Hermite is exact for cubics on non-uniform nodes", "[hermite]") {
         dy.push_back(dcubic(v));
     }
     const Hermite h(t, y, dy);
-    CHECK_FALSE(h.empty());
     for (int k = 0; k <= 800; ++k) {
         const double s = -1.0 + 8.0 * k / 800.0;
         CAPTURE(s, h(s), cubic(s));
@@ -53,5 +52,4 @@ TEST_CASE("Hermite clamps outside the nodes and is C1 at the nodes", "[hermite]"
     }
     const Hermite hs(tn, yn, dn);
     for (double s = 0.0; s <= 4.0; s += 0.013) CHECK(std::fabs(hs(s) - std::sin(s)) <= 1e-6);
-    CHECK(Hermite().empty());
 }

@@ -238,3 +238,61 @@ def test_random_successes_are_honest_and_status_ignores_outputs():
     # numerical failures stay rare (model limits -9 and invalid -7 aside)
     failed = (full["status"] < 0) & (full["status"] != -9)
     assert failed.sum() <= 0.03 * n, dict(zip(*np.unique(full["status"], return_counts=True)))
+
+
+# ---------------------------------------------------------------- the tolerance honoured (issue 14 item 2)
+#: A success at rtol is within K rtol s + 1e-14 of the converged value, s = 1 for index and lacey
+#: (absolute), s = min(Phi, 1-Phi) for the compositions u0, phi_core, phi_wall (relative to
+#: the trace species' inventory, as the ODE's atol). phi_core = phi(u0) inherits u0's error
+#: times the closure's slope (e^{-p} for p < 0 near u = 1), hence its larger K.
+K_TOL = {"index": 100.0, "lacey": 100.0, "u0": 1000.0, "phi_core": 3000.0, "phi_wall": 1000.0}
+
+
+def _tolerance_columns(rng, n):
+    """Every scene (surface, size, percolation with p in [-40, 100], general), fill in
+    (0.01, 0.99), logit Phi uniform so that Phi spans (1e-6, 1 - 1e-6)."""
+    scene = rng.integers(0, 4, n)
+    cols = {k: np.ones(n) for k in ("g_aa", "g_ab", "g_ba", "g_bb", "c_a", "c_b", "a")}
+    cols["p"] = np.zeros(n)
+    s0, s1, s2, s3 = (scene == k for k in range(4))
+    cols["c_a"][s0] = 10 ** rng.uniform(-2, 2, s0.sum())
+    th = rng.uniform(-0.8, 0.8, n)
+    cols["g_ab"][s1], cols["g_ba"][s1] = 1 + th[s1], 1 - th[s1]
+    cols["p"][s2] = rng.uniform(-40, 100, s2.sum())
+    for k, v in (("g_aa", 1.2), ("g_ab", 0.9), ("g_ba", 1.1), ("g_bb", 0.8), ("c_a", 2.0), ("c_b", 0.5), ("a", 1.3)):
+        cols[k][s3] = v
+    cols["p"][s3] = rng.uniform(-3, 3, s3.sum())
+    cols["Phi"] = 1 / (1 + np.exp(-rng.uniform(-13.8, 13.8, n)))
+    cols["fill"] = rng.uniform(0.01, 0.99, n)
+    return cols
+
+
+def test_success_is_within_the_tolerance():
+    rng = np.random.default_rng(20261216)
+    n = 64
+    cols = _tolerance_columns(rng, n)
+    outs = list(K_TOL)
+    m = np.minimum(cols["Phi"], 1 - cols["Phi"])
+    scale = {k: (1.0 if k in ("index", "lacey") else m) for k in outs}
+    # converged: rtol 1e-12 with two methods; a point counts where both succeed and agree
+    # (the wall limit, for one, jumps where u ends at an unstable fixed point)
+    a = _core.solve_batch(cols, outs, rtol=1e-12, method="rk8pd", workers=2, nmax=50000)
+    b = _core.solve_batch(cols, outs, rtol=1e-12, method="msbdf", workers=2, nmax=50000)
+    agree = (a["status"] >= 0) & (b["status"] >= 0)
+    for k in outs:
+        agree &= np.abs(a[k] - b[k]) <= 1e3 * 1e-12 * scale[k] + 1e-14
+    assert agree.sum() >= 0.75 * n, agree.sum()
+    worst = {}
+    for rtol in (1e-4, 1e-6, 1e-8, 1e-10):
+        r = _core.solve_batch(cols, outs, rtol=rtol, workers=2)
+        ok = agree & (r["status"] >= 0)
+        assert ok.sum() >= 0.7 * n, (rtol, dict(zip(*np.unique(r["status"], return_counts=True))))
+        for k in outs:
+            # the reference of the other method where auto ran rk8pd
+            ref = np.where(a["status"] >= 0, a[k], b[k])
+            ratio = np.abs(r[k] - ref)[ok] / (rtol * np.broadcast_to(scale[k], n)[ok] + 1e-14 / K_TOL[k])
+            worst[k] = max(worst.get(k, 0.0), float(ratio.max()))
+            bad = np.flatnonzero(ok)[ratio > K_TOL[k]]
+            assert bad.size == 0, (k, rtol, [(cols["p"][i], cols["Phi"][i], cols["fill"][i], r[k][i], ref[i])
+                                             for i in bad[:3]])
+    print("worst error / (rtol scale):", worst)

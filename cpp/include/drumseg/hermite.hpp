@@ -11,11 +11,9 @@ namespace drumseg {
 
 class Hermite {
 public:
-    Hermite() = default;
     // Nodes t ascending (uniform spacing not required), values y and slopes dy.
     Hermite(std::vector<double> t, std::vector<double> y, std::vector<double> dy);
     double operator()(double t) const;  // clamps outside [t.front(), t.back()]
-    bool empty() const { return t_.empty(); }
 
 private:
     std::vector<double> t_, y_, dy_;

@@ -59,7 +59,7 @@ private:
     Solution solve_exchanged(const Mixture& mixture, double Phi, double fill, const Flow* flow,
                              const std::vector<double>& x, const Wants& wants);
     SolveOptions opts_;
-    std::unique_ptr<SpeciesPath> paths_[7];
+    std::unique_ptr<SpeciesPath> paths_[METHOD_COUNT];
 };
 
 // One point with a fresh PointSolver.

@@ -36,7 +36,8 @@ struct HalfResult {
     double t_stop = 0.0;   // where the integration ended (T_WALL, or a closure failure)
     double u_end = 0.0;    // u at t_stop
     double M1 = 0.0, M2 = 0.0;
-    double M1c = 0.0;      // int (1-phi) W e^{-t}/2 dt (beta's loading; area_circ/2 - M1 on the ODE path)
+    double M1c = 0.0;      // int (1-phi) W e^{-t}/2 dt (beta's loading; the ODE carries the minority's one
+                           // and gives the other as area_circ/2 minus it)
     std::size_t nfev = 0;  // right-hand-side evaluations
     int gsl_status = 0;    // GSL's code where the integration stopped (0: it did not)
 };
@@ -49,7 +50,6 @@ public:
     SpeciesIntegrator(const SpeciesIntegrator&) = delete;
     SpeciesIntegrator& operator=(const SpeciesIntegrator&) = delete;
 
-    const OdeOptions& options() const { return opts_; }
     void set_tolerances(double rtol, double atol);
 
     // Integrate the half `side` (+1 deposition, -1 erosion) from u(0) = u0 to each

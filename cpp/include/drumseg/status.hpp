@@ -18,6 +18,7 @@ enum Status : int {
     STATUS_CONSERVATION = -8,    // the loading identity is violated: the integration is not to be trusted
     STATUS_BED_UNDEFINED = -9,   // model limit on the deposition half: no bed integrals, no metrics
     STATUS_NOT_FINITE = -10,     // a metric came out NaN, infinite or outside its range: not to be trusted
+    STATUS_TOLERANCE = -11,      // u0 cannot be found to rtol: the loading hardly depends on it
 };
 
 // Codes 1-3 (success) describe the erosion half's profile: its NaN part; every metric of a
