@@ -70,7 +70,7 @@ double reference_index(const Mixture& m, double Phi) {
     SolveOptions o;
     o.rtol = 1e-12;
     Wants w;
-    w.loading = w.phi_wall = w.asymmetry = false;
+    w.asymmetry = false;
     std::vector<double> x;
     for (int k = 0; k < 96; ++k) x.push_back(abs_x_of_t(1e-8 * std::pow(36.0 / 1e-8, k / 95.0)));
     const Solution s = solve(m, Phi, 0.5, nullptr, x, o, w);
@@ -132,9 +132,9 @@ TEST_CASE("phi interpolant: other outputs are the per-point path's, statuses too
         for (std::size_t j : {2u, 3u, 4u}) CHECK(same_bits(fast.out[j][i], slow.out[j][i]));  // phi_core, phi_wall, u0
         CHECK(fast.out[1][i] == 1.0 - fast.out[0][i] * fast.out[0][i]);                     // lacey
     }
-    // gamma_c/gamma_a = 0.3, theta = 0.5: the profile leaves [0, 1] (status 3) at every Phi:
-    // no interpolant, the points keep the per-point path's status.
-    CHECK(slow.status.back() == STATUS_PROFILE_LEAVES);
+    // gamma_c/gamma_a = 0.3, theta = 0.5: the profile leaves [0, 1] on the deposition half at
+    // every Phi (no bed: -9): no interpolant, the points keep the per-point path's status.
+    CHECK(slow.status.back() == STATUS_BED_UNDEFINED);
 }
 
 TEST_CASE("phi interpolant: results do not depend on threads or on how a map is cut", "[phi_interpolant]") {
