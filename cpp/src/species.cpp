@@ -134,7 +134,7 @@ SpeciesIntegrator::SpeciesIntegrator(const OdeOptions& opts) : opts_(opts), impl
     // a smaller floor so that a nearly mixed bed keeps its index digits.
     // A small a_y keeps the per-step tolerance above the rounding of u near 1 (4 ulp),
     // where an absolute floor rtol * min(Phi, 1-Phi) could never be met.
-    // The loading integral's floor, 1e-2 atol per step, adds up over the steps: at 1 atol a
+    // The loading integral's floor, 1e-4 atol per step (as M2's), adds up over the steps: at 1 atol a
     // thousand msbdf steps left u0 (from the loading) 800 rtol off the trace's composition
     // (p < 0, small Phi and fill); rk4imp's Newton test cannot meet the smaller floor (it
     // misreads rounding-level changes of M1) and keeps 1 atol.
