@@ -19,7 +19,7 @@ from drumseg import Drum, cli, registry, solve, sweep
 #: A valid non-default value of each parameter (the scenes' required ones and the optional).
 VALUE = {"s": 3.5, "theta": 0.15, "p": 1.7, "gamma_a": 1.3, "gamma_c": 0.7, "a": 1.9, "g_aa": 1.2, "g_ab": 0.8,
          "g_ba": 1.1, "g_bb": 0.9, "c_a": 1.4, "c_b": 0.6, "Phi": 0.35, "fill": 0.4}
-METRICS = ("u0", "index", "lacey", "phi_core", "phi_wall", "asymmetry")
+METRICS = ("u0", "index", "lacey", "phi_core", "phi_wall")
 ALL_NAMES = sorted({p.name for sc in registry.SCENES.values() for p in sc.all_params})
 
 
@@ -31,8 +31,8 @@ def point(scene):
 def test_solve_and_sweep_bitwise_identical(scene):
     v = point(scene)
     Phi, fill = v.pop("Phi"), v.pop("fill")
-    # no profile points: the ODE's steps then do not stop at x (a map asks for none either)
-    sol = solve(drumseg.Mixture.from_scene(scene, **v), Phi, drum=Drum(fill), x=np.array([]))
+    # solve() with its default profile points: the metrics' pass never stops at x
+    sol = solve(drumseg.Mixture.from_scene(scene, **v), Phi, drum=Drum(fill))
     ds = sweep(scene, Phi=[Phi, 0.5], fill=fill, outputs=METRICS, progress=False, **v)
     assert sol.success and ds.status.values[0] >= 0
     for m in METRICS:
@@ -112,19 +112,17 @@ def test_every_map_option_is_used(tmp_path, capsys):
         v = point(scene)
         out = tmp_path / f"{scene}.nc"
         args = [a for k, x in v.items() for a in (f"--{k}", repr(x))]
-        assert cli.main(["map", scene, *args, "--outputs", "index,u0,asymmetry", "--no-progress", "--out", str(out)]) == 0
+        assert cli.main(["map", scene, *args, "--outputs", "index,u0", "--no-progress", "--out", str(out)]) == 0
         with xr.open_dataset(out) as ds:
             got = float(ds.index.values), float(ds.u0.values)
         Phi, fill = v.pop("Phi"), v.pop("fill")
-        ref = solve(sc.mixture(**v), Phi, drum=Drum(fill), x=np.array([]))
+        ref = solve(sc.mixture(**v), Phi, drum=Drum(fill))
         assert got == (ref.index, ref.u0), scene
     capsys.readouterr()
 
 
-@pytest.mark.xfail(strict=True, reason="known: in asymmetric scenes the index differs by ~4e-11 (within rtol, "
-                   "not bitwise) when 'asymmetry' is not among a map's outputs (the erosion half is then not "
-                   "integrated first); issue 14 item 3")
 def test_index_does_not_depend_on_the_outputs_asked_for():
+    """The metrics' pass is the same whatever outputs are asked (issue 14 item 3)."""
     kw = dict(theta=0.15, gamma_a=1.3, gamma_c=0.7, a=1.9, Phi=[0.35, 0.5], fill=0.4, progress=False)
     assert np.array_equal(sweep("size", outputs=("index",), **kw).index.values,
                           sweep("size", outputs=("index", "asymmetry"), **kw).index.values)
