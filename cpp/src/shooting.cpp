@@ -1,0 +1,84 @@
+#include "drumseg/shooting.hpp"
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_roots.h>
+
+#include "drumseg/numerics.hpp"
+
+namespace drumseg {
+
+namespace {
+
+// Relative excess of the minority species in the circulating bed: its own integral when
+// alpha is the majority (1 - Phi carries the digits there), so increasing in u0 either way.
+double loading_excess_of(const HalfResult& r, double Phi, const Fill& fill) {
+    const double half_area = fill.area_circ / 2;
+    if (Phi <= 0.5) return (r.M1 - Phi * half_area) / (Phi * half_area);
+    const double Phi_c = 1.0 - Phi;
+    return -(r.M1c - Phi_c * half_area) / (Phi_c * half_area);
+}
+
+double loading_excess(double y0, void* params) {
+    auto& s = *static_cast<Shooting*>(params);
+    for (int k = 0; k < 2; ++k)
+        if (s.y_last[k] == y0) return s.f_last[k];
+    const HalfResult r = s.path->half(*s.closure, sigmoid(y0), +1, nullptr, nullptr, 0, *s.fill, s.Phi, LOADING_M1);
+    s.nfev += r.nfev;
+    // An unphysical deposition half has no loading: the root solve cannot succeed.
+    if (r.status != STATUS_OK) s.status = combine_status(s.status, r.status);
+    const double f = loading_excess_of(r, s.Phi, *s.fill);
+    s.r_last = r;
+    s.y_last[1] = s.y_last[0];
+    s.f_last[1] = s.f_last[0];
+    s.y_last[0] = y0;
+    s.f_last[0] = f;
+    return f;
+}
+
+}  // namespace
+
+int shoot_u0(Shooting& sh, double rtol, double* u0) {
+    gsl_function F{loading_excess, &sh};
+    const double y_Phi = logit(sh.Phi);
+    double lo = y_Phi - 0.5, hi = y_Phi + 0.5;
+    double flo = loading_excess(lo, &sh), fhi = loading_excess(hi, &sh);
+    for (int k = 0; k < 60 && flo * fhi > 0; ++k) {
+        const double w = hi - lo;
+        if (flo > 0) { hi = lo; fhi = flo; lo -= 2 * w; flo = loading_excess(lo, &sh); }
+        else { lo = hi; flo = fhi; hi += 2 * w; fhi = loading_excess(hi, &sh); }
+    }
+    if (sh.status != STATUS_OK) return sh.status > 0 ? STATUS_BED_UNDEFINED : STATUS_SHOOTING_FAILED;
+    if (!(flo * fhi <= 0)) return STATUS_SHOOTING_FAILED;
+    if (flo == 0) { *u0 = sigmoid(lo); return STATUS_OK; }
+    if (fhi == 0) { *u0 = sigmoid(hi); return STATUS_OK; }
+    gsl_root_fsolver* solver = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+    if (!solver) return STATUS_SHOOTING_FAILED;
+    gsl_root_fsolver_set(solver, &F, lo, hi);
+    int status = GSL_CONTINUE;
+    double y_root = NAN;
+    for (int it = 0; it < 200 && status == GSL_CONTINUE; ++it) {
+        if (gsl_root_fsolver_iterate(solver) != GSL_SUCCESS) break;
+        y_root = gsl_root_fsolver_root(solver);
+        // Done when the bracket is 1e-2 rtol wide in logit(u0), or when the loading holds at
+        // the latest iterate to 1e-3 rtol of the minority's inventory (Brent converges on the
+        // root from one side, so the bracket can stay wide for a few more evaluations).
+        status = gsl_root_test_interval(gsl_root_fsolver_x_lower(solver), gsl_root_fsolver_x_upper(solver),
+                                        1e-2 * rtol, 0.0);
+        if (status == GSL_CONTINUE && sh.y_last[0] == y_root && std::fabs(sh.f_last[0]) <= 1e-3 * rtol)
+            status = GSL_SUCCESS;
+    }
+    *u0 = sigmoid(y_root);
+    gsl_root_fsolver_free(solver);
+    if (sh.status != STATUS_OK) return sh.status > 0 ? STATUS_BED_UNDEFINED : STATUS_SHOOTING_FAILED;
+    if (status != GSL_SUCCESS) return STATUS_SHOOTING_FAILED;
+    return STATUS_OK;
+}
+
+double loading_sensitivity(const Shooting& sh, double Phi) {
+    const double dy = sh.y_last[0] - sh.y_last[1], df = sh.f_last[0] - sh.f_last[1];
+    if (!(std::isfinite(dy) && std::isfinite(df)) || dy == 0.0) return 1.0;  // no estimate: trust rtol
+    const double u0 = sigmoid(sh.y_last[0]);
+    return std::fabs(df / dy) * std::fmin(Phi, 1.0 - Phi) / (u0 * (1.0 - u0));
+}
+
+}  // namespace drumseg
