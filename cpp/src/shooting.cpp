@@ -49,6 +49,7 @@ int shoot_u0(Shooting& sh, double rtol, double* u0) {
     }
     if (sh.status != STATUS_OK) return sh.status > 0 ? STATUS_BED_UNDEFINED : STATUS_SHOOTING_FAILED;
     if (!(flo * fhi <= 0)) return STATUS_SHOOTING_FAILED;
+    sh.bracket_slope = (fhi - flo) / (hi - lo);
     if (flo == 0) { *u0 = sigmoid(lo); return STATUS_OK; }
     if (fhi == 0) { *u0 = sigmoid(hi); return STATUS_OK; }
     gsl_root_fsolver* solver = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
@@ -75,10 +76,9 @@ int shoot_u0(Shooting& sh, double rtol, double* u0) {
 }
 
 double loading_sensitivity(const Shooting& sh, double Phi) {
-    const double dy = sh.y_last[0] - sh.y_last[1], df = sh.f_last[0] - sh.f_last[1];
-    if (!(std::isfinite(dy) && std::isfinite(df)) || dy == 0.0) return 1.0;  // no estimate: trust rtol
+    if (!std::isfinite(sh.bracket_slope)) return 1.0;  // no estimate: trust rtol
     const double u0 = sigmoid(sh.y_last[0]);
-    return std::fabs(df / dy) * std::fmin(Phi, 1.0 - Phi) / (u0 * (1.0 - u0));
+    return std::fabs(sh.bracket_slope) * std::fmin(Phi, 1.0 - Phi) / (u0 * (1.0 - u0));
 }
 
 }  // namespace drumseg

@@ -26,13 +26,14 @@ struct Shooting {
     // which the bracket search has just done; and the latest one is the root's residual.
     double y_last[2] = {NAN, NAN}, f_last[2] = {NAN, NAN};
     HalfResult r_last{};  // the latest evaluation's half (at y_last[0])
+    double bracket_slope = NAN;  // df/dy across the bracket (wide: not swamped by the ODE's noise)
 };
 
 // Bracketed Brent solve on y0 = logit(u0), starting around logit(Phi); a status (status.hpp).
 int shoot_u0(Shooting& sh, double rtol, double* u0);
 
 // |d f / d(u0 / m)| at the root, m = min(Phi, 1-Phi): how much the relative excess of the
-// minority changes per relative change of u0, from the shooting's last two evaluations.
+// minority changes per relative change of u0, from the slope across the root's bracket.
 double loading_sensitivity(const Shooting& sh, double Phi);
 
 // Below this an ODE tolerance is not met in double precision.
