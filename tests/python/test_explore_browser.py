@@ -103,8 +103,8 @@ def test_bad_combination_shows_the_reason(page):
     for name, value in (("theta", 0.5), ("gamma_c", 0.1), ("fill", 0.15)):   # very smooth grains, kiln-like fill
         web.set_model_value(page, name, value)
     sol = drumseg.solve(drumseg.Mixture.size(0.5, gamma_c=0.1), 0.5, drum=drumseg.Drum(0.15))
-    assert sol.status != 0 and "validity band" in sol.message   # a model limit: u_alpha driven out of [0, 1]
-    want = f"method {sol.method}, status {sol.status} (success): {sol.message}"
+    assert sol.status != 0 and "out of [0, 1]" in sol.message   # a model limit: u_alpha driven out of [0, 1]
+    want = f"method {sol.method}, status {sol.status} ({'success' if sol.success else 'failed'}): {sol.message}"
     try:
         web.until(lambda: web.text(page, "#status-text") == want, 20, "the status")
     except TimeoutError:

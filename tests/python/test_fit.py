@@ -129,11 +129,11 @@ def test_to_dict_has_the_cli_json_keys_and_plot_is_a_figure():
 
 
 def test_failure_at_every_start_is_reported_not_raised():
-    # size scene with gamma_c = 0.2: u leaves [0, 1] near the wall (status 3) at every start theta
+    # size scene with gamma_c = 0.2: u leaves [0, 1] near the wall (status -9) at every start theta
     x = np.array([0.5, 0.9, 0.98])
     res = fit((x, np.full(3, 0.5), np.full(3, 0.01)), "size", Phi=0.5, fill=0.5, gamma_c=0.02)
     assert not res.success and res.status == -10
-    assert "fails at every start point" in res.message and "status 3" in res.message
+    assert "fails at every start point" in res.message and "status -9" in res.message
     assert not np.any(np.isfinite(res.residuals))
 
 

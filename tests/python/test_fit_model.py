@@ -67,7 +67,7 @@ def test_point_values_without_edges():
 
 
 def test_failed_model_point_is_flagged_not_nan():
-    # size scene, gamma_c = 0.2: the closure drives u out of [0, 1] near the wall (status 3, NaN there)
+    # size scene, gamma_c = 0.2: the closure drives u out of [0, 1] near the wall (status -9: no bed there)
     x = np.array([0.5, 0.98])
     blk = Block(0, "phi_alpha", np.zeros(2), np.ones(2), x)
     fd = FitData((blk,), ({"Phi": 0.5, "fill": 0.5},))
@@ -75,7 +75,7 @@ def test_failed_model_point_is_flagged_not_nan():
     bad = dict(good, gamma_c=0.2)
     p = predict_many(SCENES["size"], fd, [good, bad])
     assert p.ok.tolist() == [True, False]
-    assert "no value" in p.message[1] and "status 3" in p.message[1]
+    assert "status -9" in p.message[1]
     from drumseg.fitting.objective import FAILED_RESIDUAL, Problem, to_z
 
     pr = Problem(SCENES["size"], fd, ("gamma_c",), {"theta": 0.3, "gamma_a": 1.0, "a": 1.0})

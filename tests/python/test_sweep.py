@@ -157,11 +157,13 @@ def test_dims_coords_attrs():
 
 
 def test_failing_point_is_marked_not_fatal():
-    # rkf45 with a step limit of 50 cannot follow the stiff s = 1e6 profile (decay rate s - 1):
-    # those points fail ("ODE step limit nmax reached"); s = 1 (no segregation) needs few steps.
+    # rkf45 with a step limit of 400 cannot follow the stiff s = 1e6 profile (decay rate s - 1):
+    # those points fail ("ODE step limit nmax reached"); s = 1 (no segregation) needs few steps
+    # (~60 at rtol 1e-8 since the bed integrals' per-step floor is 1e-4 atol).
     # Half fill, so that no shooting is involved (u0 = Phi exactly).
-    kw = dict(Phi=[0.3, 0.5, 0.7], method="rkf45", outputs=("index", "phi_core", "nfev"), progress=False)
-    ds = sweep("surface", s=[1.0, 1e6], nmax=50, **kw)
+    # (Phi <= 1/2: above it the labels are exchanged and the stiff layer is the other species')
+    kw = dict(Phi=[0.3, 0.4, 0.5], method="rkf45", outputs=("index", "phi_core", "nfev"), progress=False)
+    ds = sweep("surface", s=[1.0, 1e6], nmax=400, **kw)
     st = ds.status.values
     assert np.all(st[0] == 0)
     assert np.all(st[1] < 0)
