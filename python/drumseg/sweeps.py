@@ -299,12 +299,21 @@ def sweep(scene: str, *, outputs: Sequence[str] = ("index", "phi_core", "phi_wal
     ------
     ValueError
         For any bad input, before any point is computed, naming the parameter and its range.
+    MapInterrupted
+        Ctrl-C during the map (a ``KeyboardInterrupt`` saying how many points were done).
 
     Notes
     -----
-    Status 1 (the closure has no root on part of the erosion half, a model limit) is only
-    detected when the erosion half is integrated, i.e. in asymmetric scenes with
-    ``"asymmetry"`` among the outputs; the other outputs do not need that half.
+    The status codes (the ``status`` variable's ``comment`` lists them all, docs/limits.md says
+    what to do about each): 0 success; 1, 2, 3 success at a model limit on the erosion half
+    (1: no closure root on part of it; 2: and a composition-dependent velocity is undefined;
+    3: u_alpha driven out of [0, 1] there); -1 step limit, -2 step below hmin, -3 other ODE
+    failure, -4 shooting, -5 quadrature, -6 velocity, -7 parameters out of range, -8 the loading
+    identity violated, -9 no closure root on the deposition half (no bed to measure), -10 a
+    metric outside its range, -11 u0 ill-conditioned beyond the ODE's precision. Codes 1-3 are
+    only detected when the erosion half is integrated, i.e. in asymmetric scenes with
+    ``"asymmetry"`` among the outputs; every other output, and so every status < 0, is the same
+    whatever outputs are asked for.
     """
     import xarray  # noqa: F401  (needed for the result: fail before the work, not after)
 
