@@ -20,7 +20,7 @@ from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
-from .. import cross_section, printed
+from .. import cross_section, printed, registry
 from ..scenes import Drum, Mixture
 from ..solution import Solution, default_x, solve
 
@@ -29,21 +29,10 @@ __all__ = ["Point", "PointResult", "SliderSpec", "scenes", "scene_params", "slid
 
 #: The metrics shown on the page (MODEL.md section 7), in this order.
 METRICS = ("index", "lacey", "phi_core", "phi_wall", "u0", "asymmetry")
-#: The drawn profiles are at solve()'s default points (:func:`drumseg.default_x`): in ODE scenes the
-#: metrics depend on the points asked for at the last digits, and the page shows what solve() gives.
+#: The drawn profiles are at solve()'s default points (:func:`drumseg.default_x`).
 PROFILE_POINTS = None
 #: Streamline rings of the drawn cross-section.
 RINGS = 60
-
-#: The five scenes, when the registry (drumseg.registry) is not there.
-_FALLBACK_SCENES = {
-    "identical": ("a",),
-    "surface": ("s", "gamma_a", "gamma_c", "a"),
-    "size": ("theta", "gamma_a", "gamma_c", "a"),
-    "percolation": ("p", "gamma_a", "gamma_c", "a"),
-    "general": ("g_aa", "g_ab", "g_ba", "g_bb", "c_a", "c_b", "p", "a"),
-}
-
 
 @dataclass(frozen=True)
 class SliderSpec:
@@ -81,26 +70,14 @@ _SLIDERS: Dict[str, Tuple[float, float, float, float]] = {
 }
 
 
-def _registry():
-    try:
-        from .. import registry
-    except ImportError:  # an older drumseg without the scene registry
-        return None
-    return registry
-
-
 def scenes() -> Tuple[str, ...]:
-    """The scenes on offer: those of ``drumseg.registry.SCENES``, else the five of the paper."""
-    reg = _registry()
-    return tuple(reg.SCENES) if reg is not None else tuple(_FALLBACK_SCENES)
+    """The scenes on offer: those of ``drumseg.registry.SCENES``."""
+    return tuple(registry.SCENES)
 
 
 def scene_params(scene: str) -> Tuple[str, ...]:
     """The parameters of ``scene`` (not Phi, fill)."""
-    if scene not in scenes():
-        raise ValueError(f"scene must be one of {list(scenes())}, got {scene!r}")
-    reg = _registry()
-    return reg.SCENES[scene].names if reg is not None else _FALLBACK_SCENES[scene]
+    return registry.scene(scene).names
 
 
 def slider_spec(name: str) -> SliderSpec:
@@ -108,14 +85,7 @@ def slider_spec(name: str) -> SliderSpec:
     if name not in _SLIDERS:
         raise ValueError(f"no slider for parameter {name!r}; known: {sorted(_SLIDERS)}")
     start, end, step, value = _SLIDERS[name]
-    label = name
-    reg = _registry()
-    if reg is not None:
-        try:
-            label = f"{name}: {reg.param(name).long_name}"
-        except ValueError:
-            pass
-    return SliderSpec(name, start, end, step, value, label)
+    return SliderSpec(name, start, end, step, value, f"{name}: {registry.param(name).long_name}")
 
 
 @dataclass(frozen=True)
