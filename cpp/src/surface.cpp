@@ -140,11 +140,23 @@ int adaptive(gsl_function* F, double a, double b, double epsabs, double epsrel, 
         return GSL_SUCCESS;
     }
     const double rel = std::max(epsrel, 1.2e-14);
-    const int st = gsl_integration_qag(F, a, b, epsabs, rel, limit, GSL_INTEG_GAUSS21, ws, result, &err);
-    // A round-off verdict whose error estimate meets the tolerance is a success.
-    if (st == GSL_EROUND && err <= std::max({epsabs, rel * std::fabs(*result), 1e-13 * std::fabs(*result)}))
-        return GSL_SUCCESS;
-    return st;
+    // At least PANELS panels: one GK21 panel's error estimate can be falsely small (surface
+    // s = 20.7292, Phi = 0.679749: accepted after 21 nodes, 6.9e-6 off in the index at rtol 1e-8).
+    constexpr int PANELS = 4;
+    const double h = (b - a) / PANELS;
+    int status = GSL_SUCCESS;
+    *result = 0.0;
+    for (int k = 0; k < PANELS; ++k) {
+        const double lo = a + k * h, hi = k + 1 == PANELS ? b : a + (k + 1) * h;
+        double part = 0.0;
+        const int st = gsl_integration_qag(F, lo, hi, epsabs / PANELS, rel, limit, GSL_INTEG_GAUSS21, ws, &part, &err);
+        // A round-off verdict whose error estimate meets the tolerance is a success.
+        const bool met = st == GSL_SUCCESS ||
+            (st == GSL_EROUND && err <= std::max({epsabs / PANELS, rel * std::fabs(part), 1e-13 * std::fabs(part)}));
+        if (!met) status = st;
+        *result += part;
+    }
+    return status;
 }
 
 // s >= 1 (callers swap species for s < 1). Phi_c = 1 - Phi exactly. `minority_loading`

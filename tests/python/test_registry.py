@@ -128,11 +128,9 @@ def test_index_does_not_depend_on_the_outputs_asked_for():
                           sweep("size", outputs=("index", "asymmetry"), **kw).index.values)
 
 
-@pytest.mark.xfail(strict=True, reason="known wrong success (found by the benchmark helper, 2026-12-16): the "
-                   "closed form's bed quadrature (surface.cpp, GK21 adaptive in v) is off by 6.9e-6 in the index "
-                   "at s = 20.7292, Phi = 0.679749 for rtol 1e-6 and 1e-8 (690 rtol > the stated K = 100); right "
-                   "at 1e-10. Not yet understood; issue 14 stays open on it")
 def test_closed_form_index_at_an_isolated_point_meets_rtol():
+    """A point where one GK21 panel's error estimate was falsely small (found by the benchmark
+    helper: 6.9e-6 off at rtol 1e-8); the closed form's quadrature now starts from 4 panels."""
     from drumseg.references.pred8 import mp_index_half_fill
 
     ref = float(mp_index_half_fill(20.7292, 0.679749))
