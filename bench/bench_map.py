@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """Benchmark of parameter maps (drumseg.sweep): 10^6-point maps, 1 vs 2 threads.
 
-Not a test. For each scene (surface: s x Phi, percolation: p x Phi, size: theta x Phi; half
-fill, rtol 1e-8, outputs index, phi_core, phi_wall) it measures
+Not a test. For each grid (surface: s x Phi, percolation: p x Phi, size: theta x Phi, size3:
+theta x gamma_c/gamma_a x Phi, general: c_a x Phi for the work-precision run's general mixture, all
+at half fill; percolation-fill0.15: p x Phi at fill 0.15; rtol 1e-8, outputs index, phi_core,
+phi_wall) it measures
 
 - the full N x N map (default 1000 x 1000 = 10^6 points) with workers=2: wall time, points/s,
   microseconds per point, CPU time per point (user + system of this process: robust against
@@ -46,9 +48,13 @@ from drumseg import sweep
 OUTPUTS = ("index", "phi_core", "phi_wall")
 RTOL = 1e-8
 #: the product owner's targets: wall seconds for a 10^6-point map with 2 threads
-TARGETS = {"surface": 0.5, "percolation": 10.0, "size": 5.0, "size3": 5.0}  # issue 12
+TARGETS = {"surface": 0.5, "percolation": 10.0, "size": 5.0, "size3": 5.0,  # issue 12
+           "general": 10.0, "percolation-fill0.15": 20.0}
 TARGET_SPEEDUP = 1.8
-SWEEP_SCENE = {"size3": "size"}
+SWEEP_SCENE = {"size3": "size", "percolation-fill0.15": "percolation"}
+#: the fixed parameters of a grid (the work-precision run's general mixture, bench/README_wp.md)
+SCALARS = {"percolation-fill0.15": {"fill": 0.15},
+           "general": {"g_aa": 1.0, "g_ab": 1.3, "g_ba": 0.8, "g_bb": 1.1, "c_b": 1.0, "p": 0.5}}
 
 
 def axes(scene, n):
@@ -57,6 +63,8 @@ def axes(scene, n):
         return {"theta": np.linspace(-0.5, 0.5, max(1, n // 10)), "gamma_c": np.geomspace(0.5, 50.0, 10), "Phi": Phi}
     first = {"surface": ("s", np.geomspace(1.0, 100.0, n)),
              "percolation": ("p", np.linspace(0.0, 10.0, n)),
+             "percolation-fill0.15": ("p", np.linspace(0.0, 10.0, n)),
+             "general": ("c_a", np.geomspace(0.5, 5.0, n)),
              "size": ("theta", np.linspace(-0.5, 0.5, n))}[scene]
     return {first[0]: first[1], "Phi": Phi}
 
@@ -91,7 +99,7 @@ def timed(scene, grid, workers, outputs=OUTPUTS, trace=False):
         tracemalloc.start()
     c0, t0 = cpu_seconds(), time.perf_counter()
     e0 = drumseg._core.phi_interpolant_evaluations()
-    ds = sweep(SWEEP_SCENE.get(scene, scene), outputs=outputs, rtol=RTOL, workers=workers, progress=False, **grid)
+    ds = run_sweep(scene, grid, outputs=outputs, workers=workers)
     wall, cpu = time.perf_counter() - t0, cpu_seconds() - c0
     table_evals = drumseg._core.phi_interpolant_evaluations() - e0
     peak = None
@@ -105,6 +113,12 @@ def timed(scene, grid, workers, outputs=OUTPUTS, trace=False):
             "outputs_mb": sum(v.nbytes for v in ds.data_vars.values()) / 2**20}, ds
 
 
+def run_sweep(scene, grid, outputs=OUTPUTS, workers=2):
+    """The map of a benchmark grid (its axes and its fixed parameters) through drumseg.sweep."""
+    return sweep(SWEEP_SCENE.get(scene, scene), outputs=outputs, rtol=RTOL, workers=workers, progress=False,
+                 **SCALARS.get(scene, {}), **grid)
+
+
 def med(xs):
     return statistics.median(xs)
 
@@ -112,7 +126,7 @@ def med(xs):
 def bench_scene(scene, n, m, repeats, budget, log, full=True):
     grid = axes(scene, n)
     N = npoints(grid)
-    sweep(SWEEP_SCENE.get(scene, scene), outputs=OUTPUTS, progress=False, **subgrid(grid, 8))  # warm-up
+    run_sweep(scene, subgrid(grid, 8))  # warm-up
     res = {"scene": scene, "points": N, "grid": {k: [float(v[0]), float(v[-1]), int(v.size)] for k, v in grid.items()}}
 
     # work per point on the sub-grid (nfev), both thread counts give the same nfev
@@ -217,25 +231,27 @@ def uptime():
 
 
 def memory_check(n=10**7):
-    """A 10^7-point map of a cheap output: memory beyond the outputs (tracemalloc, ru_maxrss)."""
+    """A 10^7-point size map (issue 12: within ~1 GB beyond its outputs): theta x Phi, rtol 1e-8, the
+    benchmark's outputs; memory beyond the outputs from tracemalloc (Python side) and ru_maxrss."""
     import xarray
 
     xarray.Dataset({"warm": ("d", np.zeros(1))})
     rss0 = maxrss_mb()
     tracemalloc.start()
     t = time.perf_counter()
-    ds = sweep("identical", Phi=np.linspace(0.01, 0.99, n // 1000), a=np.linspace(1.0, 2.0, 1000),
-               outputs=("phi_core", "u0"), progress=False)
+    ds = sweep("size", theta=np.linspace(-0.5, 0.5, n // 1000), Phi=np.linspace(0.01, 0.99, 1000),
+               outputs=OUTPUTS, rtol=RTOL, progress=False)
     wall = time.perf_counter() - t
     peak = tracemalloc.get_traced_memory()[1] / 2**20
     tracemalloc.stop()
     out = sum(v.nbytes for v in ds.data_vars.values()) / 2**20
     rss = maxrss_mb()
-    print(f"memory check: {ds.status.size} points (identical scene, phi_core and u0) in {wall:.1f} s; outputs "
-          f"{out:.0f} MB; tracemalloc peak {peak:.0f} MB ({peak - out:.0f} MB beyond the outputs); ru_maxrss "
-          f"{rss0:.0f} -> {rss:.0f} MB ({rss - rss0 - out:.0f} MB beyond the outputs)")
-    return {"points": int(ds.status.size), "wall": wall, "outputs_mb": out, "tracemalloc_peak_mb": peak,
-            "maxrss_before_mb": rss0, "maxrss_after_mb": rss}
+    failed = int((ds.status.values < 0).sum())
+    print(f"memory check: {ds.status.size} points (size scene, {', '.join(OUTPUTS)}, rtol {RTOL:g}) in {wall:.1f} s, "
+          f"{failed} failed; outputs {out:.0f} MB; tracemalloc peak {peak:.0f} MB ({peak - out:.0f} MB beyond the "
+          f"outputs); ru_maxrss {rss0:.0f} -> {rss:.0f} MB ({rss - rss0 - out:.0f} MB beyond the outputs)")
+    return {"points": int(ds.status.size), "wall": wall, "failed": failed, "outputs_mb": out,
+            "tracemalloc_peak_mb": peak, "maxrss_before_mb": rss0, "maxrss_after_mb": rss}
 
 
 def git_rev():
@@ -258,7 +274,7 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="n=300, m=100, 2 repeats")
     ap.add_argument("--json", default=None, help="write all figures to this JSON file")
     ap.add_argument("--memory", action="store_true",
-                    help="only the memory check: a 10^7-point map of the identical scene")
+                    help="only the memory check: a 10^7-point size map (theta x Phi)")
     ap.add_argument("--compare-phi-tables", action="store_true",
                     help="only full maps with and without the shared paths (Phi interpolant, variance table), "
                          "interleaved in one process")
@@ -310,17 +326,17 @@ def main(argv=None):
     print(f"core: {info['core']}")
     print(f"start: {info['uptime_start']}\nend:   {info['uptime_end']}")
     print(f"maxrss after imports: {info['maxrss_mb_after_imports']:.0f} MB\n")
-    hdr = (f"{'scene':12s} {'points':>8s} {'wall 2t':>8s} {'target':>7s} {'pts/s':>9s} {'us/pt':>7s} "
+    hdr = (f"{"scene":20s} {'points':>8s} {'wall 2t':>8s} {'target':>7s} {'pts/s':>9s} {'us/pt':>7s} "
            f"{'cpu us/pt':>9s} {'1t->2t':>7s} {'nfev/pt':>8s} {'ns/eval':>8s} {'tracemalloc':>11s} {'maxrss':>7s}")
     print(hdr)
     print("-" * len(hdr))
     for r in results:
         f, s = r["full_2threads"], r["speedup_subgrid"]
         if not f:
-            print(f"{r['scene']:12s} {'-':>8s} {'-':>8s} {TARGETS[r['scene']]:6.0f}s {'-':>9s} {'-':>7s} {'-':>9s} "
+            print(f"{r["scene"]:20s} {'-':>8s} {'-':>8s} {TARGETS[r['scene']]:6.0f}s {'-':>9s} {'-':>7s} {'-':>9s} "
                   f"{s['speedup']:7.2f} {r['nfev']['mean']:8.0f} {r['nfev']['cpu_ns_per_eval']:8.0f}")
             continue
-        print(f"{r['scene']:12s} {r['points']:8d} {f['median_wall']:7.2f}s {f['target_s']:6.0f}s "
+        print(f"{r["scene"]:20s} {r['points']:8d} {f['median_wall']:7.2f}s {f['target_s']:6.0f}s "
               f"{f['points_per_s']:9.3g} {f['us_per_point']:7.2f} {f['cpu_us_per_point']:9.2f} "
               f"{s['speedup']:7.2f} {r['nfev']['mean']:8.0f} {r['nfev']['cpu_ns_per_eval']:8.0f} "
               f"{f['tracemalloc_peak_mb']:9.1f}MB {r['maxrss_mb_after']:5.0f}MB")
