@@ -326,17 +326,17 @@ def main(argv=None):
     print(f"core: {info['core']}")
     print(f"start: {info['uptime_start']}\nend:   {info['uptime_end']}")
     print(f"maxrss after imports: {info['maxrss_mb_after_imports']:.0f} MB\n")
-    hdr = (f"{"scene":20s} {'points':>8s} {'wall 2t':>8s} {'target':>7s} {'pts/s':>9s} {'us/pt':>7s} "
+    hdr = (f"{'scene':20s} {'points':>8s} {'wall 2t':>8s} {'target':>7s} {'pts/s':>9s} {'us/pt':>7s} "
            f"{'cpu us/pt':>9s} {'1t->2t':>7s} {'nfev/pt':>8s} {'ns/eval':>8s} {'tracemalloc':>11s} {'maxrss':>7s}")
     print(hdr)
     print("-" * len(hdr))
     for r in results:
         f, s = r["full_2threads"], r["speedup_subgrid"]
         if not f:
-            print(f"{r["scene"]:20s} {'-':>8s} {'-':>8s} {TARGETS[r['scene']]:6.0f}s {'-':>9s} {'-':>7s} {'-':>9s} "
+            print(f"{r['scene']:20s} {'-':>8s} {'-':>8s} {TARGETS[r['scene']]:6.0f}s {'-':>9s} {'-':>7s} {'-':>9s} "
                   f"{s['speedup']:7.2f} {r['nfev']['mean']:8.0f} {r['nfev']['cpu_ns_per_eval']:8.0f}")
             continue
-        print(f"{r["scene"]:20s} {r['points']:8d} {f['median_wall']:7.2f}s {f['target_s']:6.0f}s "
+        print(f"{r['scene']:20s} {r['points']:8d} {f['median_wall']:7.2f}s {f['target_s']:6.0f}s "
               f"{f['points_per_s']:9.3g} {f['us_per_point']:7.2f} {f['cpu_us_per_point']:9.2f} "
               f"{s['speedup']:7.2f} {r['nfev']['mean']:8.0f} {r['nfev']['cpu_ns_per_eval']:8.0f} "
               f"{f['tracemalloc_peak_mb']:9.1f}MB {r['maxrss_mb_after']:5.0f}MB")
