@@ -6,10 +6,12 @@
 #include <atomic>
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "drumseg/format.hpp"
 #include "drumseg/batch.hpp"
+#include "drumseg/fill_interpolant.hpp"
 #include "drumseg/phi_interpolant.hpp"
 #include "drumseg/status.hpp"
 
@@ -47,7 +49,8 @@ void bind_batch(py::module_& m) {
     m.def(
         "solve_batch",
         [](py::dict columns, const std::vector<std::string>& outputs, double rtol, const std::string& method,
-           int workers, std::size_t nmax, double hmin, bool variance_tables, CancelToken* cancel, py::object x_arg, bool phi_tables) {
+           int workers, std::size_t nmax, double hmin, bool variance_tables, CancelToken* cancel, py::object x_arg, bool phi_tables,
+           bool fill_tables) {
             static const char* names[] = {"g_aa", "g_ab", "g_ba", "g_bb", "c_a", "c_b", "p", "a", "Phi", "fill"};
             std::vector<Column> cols;
             py::ssize_t n = -1;
@@ -113,7 +116,7 @@ void bind_batch(py::module_& m) {
             control.poll = [&interrupted] { return interrupted = python_signal_pending(); };
             {
                 py::gil_scoped_release release;
-                solve_batch(P, opt, outs, ptrs.data(), sp, workers, variance_tables, control, phi_tables);
+                solve_batch(P, opt, outs, ptrs.data(), sp, workers, variance_tables, control, phi_tables, fill_tables);
             }
             if (interrupted) throw py::error_already_set();  // the KeyboardInterrupt, after the join
             py::dict d;
@@ -124,13 +127,15 @@ void bind_batch(py::module_& m) {
         py::arg("columns"), py::arg("outputs"), py::arg("rtol") = 1e-8, py::arg("method") = "auto",
         py::arg("workers") = 0, py::arg("nmax") = 200000, py::arg("hmin") = 1e-14, py::arg("variance_tables") = false,
         py::arg("cancel") = py::none(), py::arg("x") = py::none(), py::arg("phi_tables") = false,
+        py::arg("fill_tables") = false,
         "Solve many points: columns g_aa, g_ab, g_ba, g_bb, c_a, c_b, p, a, Phi, fill (1-D float64, equal length); "
         "returns a dict output name -> array and 'status' (int32, >= 0 success). variance_tables: serve "
         "percolation-like points of a half-filled drum from one ODE per mixture (for maps whose consecutive "
         "points share a mixture and differ in Phi; see docs/methods.md). x: positions in (-1, 1) for the profile "
         "outputs 'u_alpha' and 'phi_alpha', returned as (n, len(x)) arrays equal to solve() at the same point and x "
         "(NaN where the point failed). phi_tables: likewise size/general "
-        "points (p = 0) from one interpolant in Phi per mixture (worth it from ~200 Phi values per mixture). cancel: a CancelToken; once cancelled, "
+        "points (p = 0) from one interpolant in Phi per mixture (worth it from ~200 Phi values per mixture). fill_tables: points of a drum not half full from one "
+        "interpolant in u0 per mixture and fill, without shooting (likewise from ~200 Phi values). cancel: a CancelToken; once cancelled, "
         "the batch stops between points and raises Cancelled. Ctrl-C stops it within about 0.1 s plus one point "
         "and raises KeyboardInterrupt. An error of the run itself (MemoryError, RuntimeError) is raised after "
         "the threads stopped; no partial result is returned.");
@@ -140,5 +145,32 @@ void bind_batch(py::module_& m) {
         "index -1 disables it. Process-wide: tests only.");
     m.def("phi_interpolant_evaluations", &phi_interpolant_evaluations,
           "Right-hand sides spent so far in this process on the nodes of Phi interpolants (benchmark work count)");
+    m.def("fill_interpolant_evaluations", &fill_interpolant_evaluations,
+          "Right-hand sides spent so far in this process on the nodes of fill interpolants (benchmark work count)");
+    m.def(
+        "_fill_interpolant",
+        [](const Mixture& mixture, double fill, double rtol, bool lower, std::size_t nmax) {
+            validate(mixture);
+            make_fill(fill);
+            validate_rtol(rtol);
+            std::unique_ptr<FillInterpolant> made;
+            {
+                py::gil_scoped_release release;
+                made = std::make_unique<FillInterpolant>(mixture, fill, rtol, lower, nmax);
+            }
+            const FillInterpolant& f = *made;
+            py::dict d;
+            d["usable"] = f.usable();
+            d["degree"] = f.degree();
+            d["tail_g"] = f.tail_g();
+            d["tail_r"] = f.tail_r();
+            d["y_low"] = f.y_low();
+            d["y_high"] = f.y_high();
+            d["nfev"] = f.nfev();
+            return d;
+        },
+        py::arg("mixture"), py::arg("fill"), py::arg("rtol") = 1e-8, py::arg("lower") = true, py::arg("nmax") = 200000,
+        "Diagnostics of one fill interpolant (docs/methods.md): usable, degree, the tails of g and r, the nodes' "
+        "range of logit(u0), the right-hand sides spent. For tests and benchmarks.");
     m.def("status_message", &status_message, py::arg("status"), "Message of a status code");
 }

@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "drumseg/fill_interpolant.hpp"
 #include "drumseg/phi_interpolant.hpp"
 #include "drumseg/status.hpp"
 #include "drumseg/variance_table.hpp"
@@ -79,7 +80,7 @@ void inject_batch_fault(long index, int kind) {
 
 void solve_batch(const BatchParams& P, const SolveOptions& options, const std::vector<Output>& outputs,
                  double* const* out, int* status, int workers, bool variance_tables,
-                 const BatchControl& control, bool phi_tables) {
+                 const BatchControl& control, bool phi_tables, bool fill_tables) {
     auto wanted = [&](Output o) { return std::find(outputs.begin(), outputs.end(), o) != outputs.end(); };
     Wants wants;
     wants.asymmetry = wanted(Output::asymmetry);
@@ -100,7 +101,9 @@ void solve_batch(const BatchParams& P, const SolveOptions& options, const std::v
     const bool tables = variance_tables && served_alone;
     // Likewise size/general points from one mixture's interpolant in Phi (phi_interpolant.hpp).
     const bool interpolants = phi_tables && served_alone;
-    const bool runs = tables || interpolants;
+    // And points of a drum not half full from one interpolant in u0 (fill_interpolant.hpp).
+    const bool fill_interpolants = fill_tables && served_alone;
+    const bool runs = tables || interpolants || fill_interpolants;
 
     // Blocks of points taken by the threads one at a time: 64 points balance cheap and costly
     // ones; with variance tables a block is a run of points sharing a mixture (up to 1024),
@@ -146,7 +149,7 @@ void solve_batch(const BatchParams& P, const SolveOptions& options, const std::v
         }
     };
     auto solve_block = [&](PointSolver& solver, VarianceTables& table_cache, PhiInterpolants& phi_cache,
-                           std::size_t begin, std::size_t end) {
+                           FillInterpolants& fill_cache, std::size_t begin, std::size_t end) {
         for (std::size_t i = begin; i < end && !stopping(); ++i) {
             maybe_inject_fault(i);
             const Mixture m = mixture_at(P, i);
@@ -160,6 +163,11 @@ void solve_batch(const BatchParams& P, const SolveOptions& options, const std::v
                     continue;
                 }
                 if (interpolants && P.fill[i] == 0.5 && phi_cache.metrics(m, P.Phi[i], options, wanted(Output::phi_wall), &tm)) {
+                    status[i] = STATUS_OK;
+                    store(i, &tm, 0, nullptr);
+                    continue;
+                }
+                if (fill_interpolants && P.fill[i] != 0.5 && fill_cache.metrics(m, P.Phi[i], P.fill[i], options, &tm)) {
                     status[i] = STATUS_OK;
                     store(i, &tm, 0, nullptr);
                     continue;
@@ -178,10 +186,11 @@ void solve_batch(const BatchParams& P, const SolveOptions& options, const std::v
             PointSolver solver(options);
             VarianceTables table_cache;
             PhiInterpolants phi_cache;
+            FillInterpolants fill_cache;
             for (;;) {
                 const std::size_t b = next.fetch_add(1);
                 if (b + 1 >= starts.size() || stopping()) break;
-                solve_block(solver, table_cache, phi_cache, starts[b], starts[b + 1]);
+                solve_block(solver, table_cache, phi_cache, fill_cache, starts[b], starts[b + 1]);
             }
         } catch (...) {
             // Not a bad point but a broken run (bad_alloc, GSL allocation): keep the first.

@@ -65,9 +65,11 @@ struct BatchControl {
 // unless control.poll asked for the stop.
 // phi_tables: serve size/general points of a half-filled drum from one interpolant in
 // Phi per mixture (phi_interpolant.hpp); worth it when a mixture has >= ~200 Phi values.
+// fill_tables: serve points of a drum not half full from one interpolant in u0 per mixture,
+// fill and side of Phi = 1/2 (fill_interpolant.hpp), no shooting; likewise worth it from ~200.
 void solve_batch(const BatchParams& params, const SolveOptions& options, const std::vector<Output>& outputs,
                  double* const* out, int* status, int workers, bool variance_tables = false,
-                 const BatchControl& control = BatchControl{}, bool phi_tables = false);
+                 const BatchControl& control = BatchControl{}, bool phi_tables = false, bool fill_tables = false);
 
 namespace testing {
 // Test-only fault injection: the point with this index throws (kind 1: std::bad_alloc,
