@@ -18,8 +18,8 @@ import numpy as np
 from . import _core, checks
 from .registry import Scene, scene as get_scene
 
-__all__ = ["Grid", "make_grid", "OUTPUTS", "VARIANCE_TABLE_MIN_PHI", "PHI_TABLE_MIN_PHI", "check_method",
-           "check_outputs"]
+__all__ = ["Grid", "make_grid", "OUTPUTS", "VARIANCE_TABLE_MIN_PHI", "PHI_TABLE_MIN_PHI", "FILL_TABLE_MIN_PHI",
+           "check_method", "check_outputs"]
 
 #: Outputs a map can compute (those of ``drumseg._core.output_names()`` with one value per point).
 OUTPUTS: Tuple[str, ...] = tuple(o for o in _core.output_names() if o not in ("u_alpha", "phi_alpha"))
@@ -30,6 +30,11 @@ VARIANCE_TABLE_MIN_PHI = 16
 #: Fewest Phi values (on the last axis) for which a size/general map builds one interpolant in Phi
 #: per mixture (docs/methods.md): its nodes cost 65-129 per-point solves, so it pays from ~200 values.
 PHI_TABLE_MIN_PHI = 200
+
+#: Fewest Phi values (on the last axis) for which a map of a drum not half full builds one interpolant
+#: in u0 per mixture and fill (docs/methods.md): its 34-130 nodes cost one deposition half each, a
+#: point's shooting ~7, so it pays from ~50 values; 200 as for the Phi interpolant.
+FILL_TABLE_MIN_PHI = 200
 
 #: Bytes a map keeps per point and output (float64) and for its status (int32).
 _BYTES_PER_OUTPUT, _BYTES_STATUS = 8, 4
@@ -134,6 +139,14 @@ class Grid:
         (docs/methods.md): when Phi is the last axis with at least :data:`PHI_TABLE_MIN_PHI` values.
         A property of the map, not of a chunk: results do not depend on chunking."""
         return bool(self.dims) and self.dims[-1] == "Phi" and self.axes[-1].size >= PHI_TABLE_MIN_PHI
+
+    @property
+    def fill_tables(self) -> bool:
+        """Let the core serve points of a drum not half full (fill != 1/2) from one interpolant in u0
+        per mixture and fill, without shooting (docs/methods.md): when Phi is the last axis with at
+        least :data:`FILL_TABLE_MIN_PHI` values and the method is auto (the core checks). A property
+        of the map, not of a chunk: results do not depend on chunking."""
+        return bool(self.dims) and self.dims[-1] == "Phi" and self.axes[-1].size >= FILL_TABLE_MIN_PHI
 
     @property
     def shape(self) -> Tuple[int, ...]:

@@ -72,6 +72,8 @@ def solve_chunk(grid: Grid, start: int, stop: int, workers: int = 1, cancel=None
     kw = {} if cancel is None else {"cancel": cancel}
     if grid.phi_tables:
         kw["phi_tables"] = True
+    if grid.fill_tables:
+        kw["fill_tables"] = True
     r = _core.solve_batch(cols, list(grid.outputs), rtol=grid.rtol, method=grid.method, workers=int(workers),
                           nmax=grid.nmax, hmin=grid.hmin, variance_tables=grid.variance_tables, **kw)
     r["start"] = start
