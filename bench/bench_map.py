@@ -98,10 +98,10 @@ def timed(scene, grid, workers, outputs=OUTPUTS, trace=False):
     if trace:
         tracemalloc.start()
     c0, t0 = cpu_seconds(), time.perf_counter()
-    e0 = drumseg._core.phi_interpolant_evaluations()
+    e0 = shared_evaluations()
     ds = run_sweep(scene, grid, outputs=outputs, workers=workers)
     wall, cpu = time.perf_counter() - t0, cpu_seconds() - c0
-    table_evals = drumseg._core.phi_interpolant_evaluations() - e0
+    table_evals = shared_evaluations() - e0
     peak = None
     if trace:
         peak = tracemalloc.get_traced_memory()[1]
@@ -111,6 +111,12 @@ def timed(scene, grid, workers, outputs=OUTPUTS, trace=False):
             "table_evals": table_evals,
             "failed": failed, "tracemalloc_peak_mb": None if peak is None else peak / 2**20,
             "outputs_mb": sum(v.nbytes for v in ds.data_vars.values()) / 2**20}, ds
+
+
+def shared_evaluations():
+    """Right-hand sides spent so far on the work points share (Phi interpolants' nodes, variance
+    tables' nodes and checks): served points report nfev 0, so a map's work per point adds these."""
+    return drumseg._core.phi_interpolant_evaluations() + drumseg._core.variance_table_evaluations()
 
 
 def run_sweep(scene, grid, outputs=OUTPUTS, workers=2):
@@ -133,7 +139,7 @@ def bench_scene(scene, n, m, repeats, budget, log, full=True):
     sub = subgrid(grid, m)
     r, ds = timed(scene, sub, 2, outputs=OUTPUTS + ("nfev",))
     nf = ds.nfev.values.ravel().astype(float)
-    # the work per point includes the Phi interpolants' nodes (their points report nfev 0)
+    # the work per point includes the shared work (interpolants' and tables' nodes: their points report nfev 0)
     res["nfev"] = {"mean": float((nf.sum() + r["table_evals"]) / nf.size), "points_own_mean": float(nf.mean()),
                    "median": float(np.median(nf)), "p99": float(np.percentile(nf, 99)),
                    "max": float(nf.max()), "cpu_ns_per_eval": r["cpu"] / (nf.sum() + r["table_evals"]) * 1e9}

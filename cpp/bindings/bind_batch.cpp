@@ -13,6 +13,7 @@
 #include "drumseg/batch.hpp"
 #include "drumseg/fill_interpolant.hpp"
 #include "drumseg/phi_interpolant.hpp"
+#include "drumseg/variance_table.hpp"
 #include "drumseg/status.hpp"
 
 namespace py = pybind11;
@@ -172,5 +173,8 @@ void bind_batch(py::module_& m) {
         py::arg("mixture"), py::arg("fill"), py::arg("rtol") = 1e-8, py::arg("lower") = true, py::arg("nmax") = 200000,
         "Diagnostics of one fill interpolant (docs/methods.md): usable, degree, the tails of g and r, the nodes' "
         "range of logit(u0), the right-hand sides spent. For tests and benchmarks.");
+    m.def("variance_table_evaluations", &variance_table_evaluations,
+          "Right-hand sides spent so far in this process on the nodes and checks of variance tables (benchmark "
+          "work count)");
     m.def("status_message", &status_message, py::arg("status"), "Message of a status code");
 }

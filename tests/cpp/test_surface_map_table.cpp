@@ -54,7 +54,7 @@ TEST_CASE("surface map through the variance table: within rtol of pred8", "[vari
         run(ref, 1e-12, false, 2);  // closed form (method auto: pred8)
         Map plain = m;
         run(plain, rtol, false, 1);
-        int served = 0;
+        int served = 0, interpolated = 0;
         for (std::size_t i = 0; i < m.Phi.size(); ++i) {
             INFO("rtol " << rtol << " s " << m.c_a[i] << " Phi " << m.Phi[i] << " index " << m.out[0][i] << " pred8 "
                          << ref.out[0][i] << " nfev " << m.out[4][i]);
@@ -62,10 +62,11 @@ TEST_CASE("surface map through the variance table: within rtol of pred8", "[vari
             CHECK(std::fabs(m.out[0][i] - ref.out[0][i]) <= rtol * ref.out[0][i]);
             for (std::size_t j : {1u, 2u, 3u}) CHECK(same_bits(m.out[j][i], plain.out[j][i]));
             served += m.out[4][i] < plain.out[4][i];
-
+            interpolated += m.out[4][i] == 0;  // by an interval's Hermite interpolant (no ODE step)
         }
-        INFO("served " << served << " of " << m.Phi.size());
+        INFO("served " << served << " of " << m.Phi.size() << ", " << interpolated << " by interpolation");
         CHECK(served >= static_cast<int>(m.Phi.size()) / 3);  // the rest: next to the unstable end, or s near 1
+        CHECK(interpolated >= served / 2);  // so that the checks above hold the interpolants to pred8
         Map one = m;
         run(one, rtol, true, 1);
         for (std::size_t i = 0; i < m.Phi.size(); ++i)

@@ -8,8 +8,10 @@
 // the half-fill identity int_0^inf phi e^{-t} dt = u0 turns the shift into one ODE in u0:
 //     dB/du0 = g - B / g,
 // stable when integrated from u_f outward. A map over Phi at fixed mixture integrates it
-// once (nodes on a fixed grid in z = ln|u0 - u_f|) and reaches each Phi by a short step
-// from the nearest node below: the same work for a point whatever else is in the map, so
+// once (nodes on a fixed grid in z = ln|u0 - u_f|) and reaches each Phi from the interval of
+// nodes around it: by quintic Hermite interpolation of ln B (and its two z-derivatives at both nodes) where
+// the interval passed a check against the ODE at its midpoint, else by a short step of the ODE
+// from the node below. Either way the same work for a point whatever else is in the map, so
 // results do not depend on chunking or threads. (A map's only use of it: batch.cpp.)
 #pragma once
 
@@ -56,5 +58,9 @@ private:
     std::vector<std::unique_ptr<VarianceTable>> tables_;
     std::size_t next_ = 0;  // the slot replaced next once full
 };
+
+// Right-hand sides spent on the tables' nodes and interpolation checks in this process (for the
+// benchmark's work per point: a point served by an interval's interpolant reports nfev = 0).
+std::size_t variance_table_evaluations();
 
 }  // namespace drumseg
