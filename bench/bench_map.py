@@ -114,9 +114,11 @@ def timed(scene, grid, workers, outputs=OUTPUTS, trace=False):
 
 
 def shared_evaluations():
-    """Right-hand sides spent so far on the work points share (Phi interpolants' nodes, variance
-    tables' nodes and checks): served points report nfev 0, so a map's work per point adds these."""
-    return drumseg._core.phi_interpolant_evaluations() + drumseg._core.variance_table_evaluations()
+    """Right-hand sides spent so far on the work points share (the Phi and fill interpolants' nodes,
+    the variance tables' nodes and checks): served points report nfev 0, so a map's work per point
+    adds these."""
+    c = drumseg._core
+    return c.phi_interpolant_evaluations() + c.fill_interpolant_evaluations() + c.variance_table_evaluations()
 
 
 def run_sweep(scene, grid, outputs=OUTPUTS, workers=2):
