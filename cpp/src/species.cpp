@@ -24,6 +24,7 @@ struct Rhs {
     std::size_t nfev = 0;
     bool broke = false;          // closure lost its root in [0, 1]
     bool leaves = false;         // the flow at u = 0 or 1 points out of [0, 1]
+    bool sensitivity = false;    // carry d u/d u0 and the loading integral's d/d u0 (5 components)
 };
 
 // Area weight of the shell at t: dA/2 = W(x) e^{-t}/2 dt (fill.hpp); W = pi/2 at half fill,
@@ -49,8 +50,8 @@ int species_rhs(double t, const double y[], double dydt[], void* params) {
     // side is continued linearly from the boundary, so that it stays smooth and matches the
     // Jacobian: clamping would make u = 0 repelling for the implicit steppers.
     const double u_in = std::fmin(1.0, std::fmax(0.0, u));
-    // dphi/du only where the continuation needs it (u outside [0, 1]).
-    const ClosurePoint c = r.closure->at(u_in, q, false, u != u_in);
+    // dphi/du only where the continuation or the sensitivity needs it.
+    const ClosurePoint c = r.closure->at(u_in, q, false, u != u_in || r.sensitivity);
     if (!c.exists) {
         r.broke = true;
         return GSL_EBADFUNC;
@@ -69,6 +70,14 @@ int species_rhs(double t, const double y[], double dydt[], void* params) {
         dydt[2] = dphi * dphi * w;
     } else {
         dydt[1] = dydt[2] = 0.0;
+    }
+    if (r.sensitivity) {
+        // The variational equation of pred7 in t: d(delta)/dt = (1 - dphi/du) delta, delta = du/du0
+        // (the same slope beyond [0, 1], where the rhs is continued linearly), and the loading
+        // integral's derivative d/du0 int phi_min W e^{-t}/2 dt = int +-dphi/du delta W e^{-t}/2 dt.
+        const double dphi = std::isfinite(c.dphi_du) ? c.dphi_du : 0.0;
+        dydt[3] = (1.0 - dphi) * y[3];
+        dydt[4] = r.fill ? (beta_is_minority(r.Phi) ? -dphi : dphi) * y[3] * bed_weight(*r.fill, t) : 0.0;
     }
     return GSL_SUCCESS;
 }
@@ -118,9 +127,14 @@ int advance(gsl_odeiv2_driver* d, double* t, double target, double y[]) {
 struct SpeciesIntegrator::Impl {
     Rhs rhs;
     gsl_odeiv2_system sys{species_rhs, species_jac, 3, &rhs};
+    // With the sensitivity (explicit steppers only: the implicit ones would need d2phi/du2 in the
+    // Jacobian): two more components, in their own driver so that the 3-component work is unchanged.
+    gsl_odeiv2_system sys_sens{species_rhs, nullptr, 5, &rhs};
     gsl_odeiv2_driver* driver = nullptr;
+    gsl_odeiv2_driver* driver_sens = nullptr;
     ~Impl() {
         if (driver) gsl_odeiv2_driver_free(driver);
+        if (driver_sens) gsl_odeiv2_driver_free(driver_sens);
     }
 };
 
@@ -139,16 +153,30 @@ SpeciesIntegrator::SpeciesIntegrator(const OdeOptions& opts) : opts_(opts), impl
     // (p < 0, small Phi and fill); rk4imp's Newton test cannot meet the smaller floor (it
     // misreads rounding-level changes of M1) and keeps 1 atol.
     const double m1_floor = opts.stepper == Method::rk4imp ? 1.0 : 1e-4;
-    const double scale_abs[3] = {1.0, m1_floor, 1e-4};
-    impl_->driver = gsl_odeiv2_driver_alloc_scaled_new(&impl_->sys, gsl_step_type(opts.stepper), 1e-3, opts.atol,
-                                                       opts.rtol, rounding_a_y(opts.rtol), 1.0, scale_abs);
-    if (!impl_->driver) throw std::runtime_error("GSL could not allocate the ODE driver");
-    gsl_odeiv2_driver_set_nmax(impl_->driver, opts.nmax);
-    // GSL refuses an hmin above the starting step: start no smaller than hmin.
-    hstart_ = std::fmax(1e-3, opts.hmin);
-    gsl_odeiv2_driver_reset_hstart(impl_->driver, hstart_);
-    if (gsl_odeiv2_driver_set_hmin(impl_->driver, opts.hmin) != GSL_SUCCESS)
-        throw std::invalid_argument("hmin must be >= 0");
+    // The sensitivities only steer the shooting's Newton steps (its stop rule looks at the
+    // loading itself), so their scale is loose (1e3 atol): in the step control only where they
+    // would otherwise go unstable (u pinned at a boundary fixed point, u - phi = 0 exactly, lets
+    // the steps grow past the stability limit of d(delta)/dt = (1 - dphi/du) delta).
+    const double scale_abs[5] = {1.0, m1_floor, 1e-4, 1e3, 1e3};
+    hstart_ = std::fmax(1e-3, opts.hmin);  // GSL refuses an hmin above the starting step
+    auto alloc = [&](gsl_odeiv2_system* sys) {
+        gsl_odeiv2_driver* d = gsl_odeiv2_driver_alloc_scaled_new(sys, gsl_step_type(opts.stepper), 1e-3, opts.atol,
+                                                                  opts.rtol, rounding_a_y(opts.rtol), 1.0, scale_abs);
+        if (!d) throw std::runtime_error("GSL could not allocate the ODE driver");
+        gsl_odeiv2_driver_set_nmax(d, opts.nmax);
+        gsl_odeiv2_driver_reset_hstart(d, hstart_);
+        if (gsl_odeiv2_driver_set_hmin(d, opts.hmin) != GSL_SUCCESS) {
+            gsl_odeiv2_driver_free(d);
+            throw std::invalid_argument("hmin must be >= 0");
+        }
+        return d;
+    };
+    impl_->driver = alloc(&impl_->sys);
+    if (carries_sensitivity(opts.stepper)) impl_->driver_sens = alloc(&impl_->sys_sens);
+}
+
+bool SpeciesIntegrator::carries_sensitivity(Method stepper) {
+    return stepper != Method::msbdf && stepper != Method::rk4imp;
 }
 
 SpeciesIntegrator::~SpeciesIntegrator() = default;
@@ -159,6 +187,7 @@ void SpeciesIntegrator::set_tolerances(double rtol, double atol) {
     opts_.rtol = rtol;
     opts_.atol = atol;
     gsl_odeiv2_control_init(impl_->driver->c, atol, rtol, rounding_a_y(rtol), 1.0);  // as in the constructor
+    if (impl_->driver_sens) gsl_odeiv2_control_init(impl_->driver_sens->c, atol, rtol, rounding_a_y(rtol), 1.0);
 }
 
 double SpeciesIntegrator::t_freeze(double Phi) const {
@@ -169,10 +198,13 @@ HalfResult SpeciesIntegrator::integrate(const Closure& closure, double u0, int s
                                         const double* t_sorted, double* u_out, std::size_t n,
                                         const Fill* fill, double Phi, bool to_wall) {
     Impl& im = *impl_;
-    im.rhs = Rhs{&closure, side, fill, Phi, 0, false, false};
-    gsl_odeiv2_driver_reset(im.driver);
-    gsl_odeiv2_driver_reset_hstart(im.driver, hstart_);
-    double y[3] = {u0, 0.0, 0.0};
+    // The sensitivity is what the shooting on u0 needs: the loading away from half fill.
+    const bool sens = im.driver_sens && fill && !fill->half();
+    im.rhs = Rhs{&closure, side, fill, Phi, 0, false, false, sens};
+    gsl_odeiv2_driver* driver = sens ? im.driver_sens : im.driver;
+    gsl_odeiv2_driver_reset(driver);
+    gsl_odeiv2_driver_reset_hstart(driver, hstart_);
+    double y[5] = {u0, 0.0, 0.0, 1.0, 0.0};
     double t = 0.0;
     HalfResult res;
     auto record_failure = [&](int gsl_status, std::size_t from) {
@@ -194,7 +226,7 @@ HalfResult SpeciesIntegrator::integrate(const Closure& closure, double u0, int s
         // Targets a few ulp apart (x and -x rounded differently) count as reached: a step
         // of 1e-17 makes the implicit steppers' Newton iteration fail, and u moves ~1e-17.
         if (reached(target)) return GSL_SUCCESS;
-        return advance(im.driver, &t, target, y);
+        return advance(driver, &t, target, y);
     };
     auto finish = [&](int s, std::size_t from) -> HalfResult {
         record_failure(s, from);
@@ -212,7 +244,7 @@ HalfResult SpeciesIntegrator::integrate(const Closure& closure, double u0, int s
             // (the implicit steppers' Newton test misreads their rounding-level changes).
             im.rhs.fill = nullptr;
             frozen = true;
-            gsl_odeiv2_driver_reset(im.driver);
+            gsl_odeiv2_driver_reset(driver);
             continue;
         }
         if (k == n) break;
@@ -230,6 +262,10 @@ HalfResult SpeciesIntegrator::integrate(const Closure& closure, double u0, int s
     res.M1 = !fill ? 0.0 : beta_is_minority(Phi) ? half_circ - y[1] : y[1];
     res.M2 = y[2];
     res.M1c = !fill ? 0.0 : beta_is_minority(Phi) ? y[1] : half_circ - y[1];
+    if (sens) {
+        res.dM1_du0 = beta_is_minority(Phi) ? -y[4] : y[4];
+        res.dM1c_du0 = -res.dM1_du0;
+    }
     res.nfev = im.rhs.nfev;
     return res;
 }

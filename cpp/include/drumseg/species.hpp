@@ -38,6 +38,9 @@ struct HalfResult {
     double M1 = 0.0, M2 = 0.0;
     double M1c = 0.0;      // int (1-phi) W e^{-t}/2 dt (beta's loading; the ODE carries the minority's one
                            // and gives the other as area_circ/2 minus it)
+    // d M1/d u0 and d M1c/d u0 (= -d M1/d u0), from the variational equation: carried away from half
+    // fill by the explicit steppers (SpeciesIntegrator::carries_sensitivity), else NaN.
+    double dM1_du0 = NAN, dM1c_du0 = NAN;
     std::size_t nfev = 0;  // right-hand-side evaluations
     int gsl_status = 0;    // GSL's code where the integration stopped (0: it did not)
 };
@@ -62,6 +65,8 @@ public:
     // ln(1e3 / (rtol min(Phi, 1-Phi))), at most t_bed_end(Phi): the integrands
     // (<= pi e^{-t}/2) add less than 1e-3 rtol of the trace species' inventory past it.
     double t_freeze(double Phi) const;
+    // Whether `stepper` carries the loading's sensitivity to u0 (the explicit ones).
+    static bool carries_sensitivity(Method stepper);
 
 private:
     struct Impl;
