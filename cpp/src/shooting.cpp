@@ -97,9 +97,13 @@ int shoot_u0(Shooting& sh, double rtol, double* u0) {
 
 int shoot_brent(Shooting& sh, double rtol, double* u0) {
     gsl_function F{loading_excess, &sh};
+    // The bracket's first end is logit(Phi) (already evaluated when shoot_u0 comes here: the
+    // path had no sensitivity), the other 0.5 away on the side of the root (f increases with y0).
     const double y_Phi = logit(sh.Phi);
-    double lo = y_Phi - 0.5, hi = y_Phi + 0.5;
-    double flo = loading_excess(lo, &sh), fhi = loading_excess(hi, &sh);
+    const double f_Phi = loading_excess(y_Phi, &sh);
+    const bool root_below = f_Phi > 0;
+    double lo = root_below ? y_Phi - 0.5 : y_Phi, hi = root_below ? y_Phi : y_Phi + 0.5;
+    double flo = root_below ? loading_excess(lo, &sh) : f_Phi, fhi = root_below ? f_Phi : loading_excess(hi, &sh);
     for (int k = 0; k < 60 && flo * fhi > 0; ++k) {
         const double w = hi - lo;
         if (flo > 0) { hi = lo; fhi = flo; lo -= 2 * w; flo = loading_excess(lo, &sh); }
