@@ -37,7 +37,7 @@ struct Capture {
 Capture capture(const Mixture& m, double u) {
     const double pu = m.p * u;
     const double sigma = pu > 0 ? std::exp(-pu) : 1.0;
-    const double m_scaled = pu > 0 ? 1.0 : std::exp(pu);  // sigma * e^{pu}
+    const double m_scaled = pu >= 0 ? 1.0 : std::exp(pu);  // sigma * e^{pu} (no exp(0) call at p = 0)
     Capture c;
     c.sigma = sigma;
     c.gam = m.c_a * m_scaled * u;

@@ -25,14 +25,41 @@ struct Rhs {
     bool broke = false;          // closure lost its root in [0, 1]
     bool leaves = false;         // the flow at u = 0 or 1 points out of [0, 1]
     bool sensitivity = false;    // carry d u/d u0 and the loading integral's d/d u0 (5 components)
+    bool explicit_stepper = false;  // the shell's transcendentals shared (shell_at)
 };
+
+// The shell at t: e^{-t}, |x| = sqrt(1 - e^{-t}) and q = 2x/(1-x^2) = 2 |x| e^{t} (pred2).
+// For the explicit steppers each transcendental is computed once per right-hand side: q = 2 |x| / e^{-t}
+// and, once e^{-t} <= 1/2 (t >= ln 2), 1 - e^{-t} exact to rounding in place of expm1 (size scene:
+// 19% fewer instructions per point). The implicit steppers keep numerics.hpp's abs_x_of_t and
+// q_of_t to the bit: rk4imp's Newton iteration fails on such 1-ulp changes (size theta = -0.8,
+// rtol 1e-10, tests/cpp/test_species.cpp half fill).
+struct Shell {
+    double e = 0.0;      // e^{-t}
+    double abs_x = 0.0;  // |x|, when asked for (or q is)
+    double q = 0.0;      // q on the half `side`, when asked for
+};
+
+// |x| and (need_q) q into sh, whose e^{-t} is set (shared) or not needed (the implicit steppers').
+void shell_x(Shell& sh, double t, bool need_q, int side, bool shared) {
+    if (!shared) {
+        sh.abs_x = abs_x_of_t(t);
+        if (need_q) sh.q = q_of_t(t, side);
+        return;
+    }
+    sh.abs_x = std::sqrt(t >= M_LN2 ? 1.0 - sh.e : -std::expm1(-t));
+    if (need_q) sh.q = t > 700.0 ? side * HUGE_VAL : side * 2.0 * sh.abs_x / sh.e;
+}
 
 // Area weight of the shell at t: dA/2 = W(x) e^{-t}/2 dt (fill.hpp); W = pi/2 at half fill,
 // where x(t) is not needed.
-double bed_weight(const Fill& fill, double t) {
-    const double W = fill.half() ? M_PI / 2 : fill.weight(abs_x_of_t(t));
-    return W * 0.5 * std::exp(-t);
+double bed_weight(const Fill& fill, const Shell& sh) {
+    const double W = fill.half() ? M_PI / 2 : fill.weight(sh.abs_x);
+    return W * 0.5 * sh.e;
 }
+
+// min(1, max(0, u)) without libm calls (NaN -> 0, as fmin(1, fmax(0, NaN))).
+double clamp_unit(double u) { return u > 0.0 ? (u < 1.0 ? u : 1.0) : 0.0; }
 
 // The loading integral is carried for the minority species (alpha when Phi <= 1/2, else beta):
 // its error control is then relative to the trace's own inventory, which area_circ/2 - M1 would
@@ -45,11 +72,17 @@ int species_rhs(double t, const double y[], double dydt[], void* params) {
     Rhs& r = *static_cast<Rhs*>(params);
     ++r.nfev;
     const double u = y[0];
-    const double q = r.closure->equal_amplification() ? 0.0 : q_of_t(t, r.side);
+    const bool autonomous = r.closure->equal_amplification();
+    // x is needed by q (non-autonomous closures) and by the bed weight away from half fill.
+    const bool need_x = r.fill && !r.fill->half();
+    Shell sh;
+    if (r.fill || (!autonomous && r.explicit_stepper)) sh.e = std::exp(-t);
+    if (need_x || !autonomous) shell_x(sh, t, !autonomous, r.side, r.explicit_stepper);
+    const double q = autonomous ? 0.0 : sh.q;
     // Beyond [0, 1] (a stage of a step overshooting a fixed point at 0 or 1) the right-hand
     // side is continued linearly from the boundary, so that it stays smooth and matches the
     // Jacobian: clamping would make u = 0 repelling for the implicit steppers.
-    const double u_in = std::fmin(1.0, std::fmax(0.0, u));
+    const double u_in = clamp_unit(u);
     // dphi/du only where the continuation or the sensitivity needs it.
     const ClosurePoint c = r.closure->at(u_in, q, false, u != u_in || r.sensitivity);
     if (!c.exists) {
@@ -64,7 +97,7 @@ int species_rhs(double t, const double y[], double dydt[], void* params) {
     }
     dydt[0] = u - c.phi - (u - u_in) * (std::isfinite(c.dphi_du) ? c.dphi_du : 0.0);
     if (r.fill) {
-        const double w = bed_weight(*r.fill, t);
+        const double w = bed_weight(*r.fill, sh);
         const double dphi = c.phi - r.Phi;
         dydt[1] = (beta_is_minority(r.Phi) ? 1.0 - c.phi : c.phi) * w;
         dydt[2] = dphi * dphi * w;
@@ -77,7 +110,7 @@ int species_rhs(double t, const double y[], double dydt[], void* params) {
         // integral's derivative d/du0 int phi_min W e^{-t}/2 dt = int +-dphi/du delta W e^{-t}/2 dt.
         const double dphi = std::isfinite(c.dphi_du) ? c.dphi_du : 0.0;
         dydt[3] = (1.0 - dphi) * y[3];
-        dydt[4] = r.fill ? (beta_is_minority(r.Phi) ? -dphi : dphi) * y[3] * bed_weight(*r.fill, t) : 0.0;
+        dydt[4] = r.fill ? (beta_is_minority(r.Phi) ? -dphi : dphi) * y[3] * bed_weight(*r.fill, sh) : 0.0;
     }
     return GSL_SUCCESS;
 }
@@ -85,8 +118,13 @@ int species_rhs(double t, const double y[], double dydt[], void* params) {
 int species_jac(double t, const double y[], double* dfdy, double dfdt[], void* params) {
     Rhs& r = *static_cast<Rhs*>(params);
     const double u = y[0];
-    const double q = r.closure->equal_amplification() ? 0.0 : q_of_t(t, r.side);
-    const ClosurePoint c = r.closure->at(std::fmin(1.0, std::fmax(0.0, u)), q, false);
+    const bool autonomous = r.closure->equal_amplification();
+    const bool need_x = r.fill && !r.fill->half();
+    Shell sh;
+    if (r.fill || (!autonomous && r.explicit_stepper)) sh.e = std::exp(-t);
+    if (need_x || !autonomous) shell_x(sh, t, !autonomous, r.side, r.explicit_stepper);
+    const double q = autonomous ? 0.0 : sh.q;
+    const ClosurePoint c = r.closure->at(clamp_unit(u), q, false);
     if (!c.exists || !std::isfinite(c.dphi_du)) {
         r.broke = !c.exists;
         return GSL_EBADFUNC;
@@ -95,7 +133,7 @@ int species_jac(double t, const double y[], double* dfdy, double dfdt[], void* p
     for (int k = 0; k < 9; ++k) dfdy[k] = 0.0;
     dfdy[0] = 1.0 - c.dphi_du;  // also beyond [0, 1], where the rhs is continued linearly
     if (r.fill) {
-        const double w = bed_weight(*r.fill, t);
+        const double w = bed_weight(*r.fill, sh);
         dfdy[3] = (beta_is_minority(r.Phi) ? -c.dphi_du : c.dphi_du) * w;
         dfdy[6] = 2.0 * (c.phi - r.Phi) * c.dphi_du * w;
     }
@@ -200,7 +238,7 @@ HalfResult SpeciesIntegrator::integrate(const Closure& closure, double u0, int s
     Impl& im = *impl_;
     // The sensitivity is what the shooting on u0 needs: the loading away from half fill.
     const bool sens = im.driver_sens && fill && !fill->half();
-    im.rhs = Rhs{&closure, side, fill, Phi, 0, false, false, sens};
+    im.rhs = Rhs{&closure, side, fill, Phi, 0, false, false, sens, carries_sensitivity(opts_.stepper)};
     gsl_odeiv2_driver* driver = sens ? im.driver_sens : im.driver;
     gsl_odeiv2_driver_reset(driver);
     gsl_odeiv2_driver_reset_hstart(driver, hstart_);
