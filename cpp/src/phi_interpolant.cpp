@@ -55,24 +55,44 @@ Mixture labels_exchanged(const Mixture& m) {
 
 std::size_t phi_interpolant_evaluations() { return total_evaluations.load(); }
 
+// An interior fixed point u* of the wall closure is stable when the drift du/dt = u - phi points
+// to it from both sides (closure at q -> infinity, a relative step 1e-3 away).
+bool stable_at_wall(const Closure& closure, double u_star) {
+    const double d = 1e-3 * std::fmin(u_star, 1.0 - u_star);
+    const ClosurePoint below = closure.at(u_star - d, HUGE_VAL, false, false);
+    const ClosurePoint above = closure.at(u_star + d, HUGE_VAL, false, false);
+    return below.exists && above.exists && (u_star - d) - below.phi > 0.0 && (u_star + d) - above.phi < 0.0;
+}
+
 bool phi_interpolant_applies(const Closure& closure) {
     const Mixture& m = closure.mixture();
     if (closure.equal_amplification()) return false;
     if (m.p != 0.0) {
         // Fixed points at the wall: 0, 1 and the roots of h(u) = c_b - D(u) - c_a e^{pu}
-        // (closure.cpp, wall_limit, which finds them on the same 256 intervals). Only a mixture
-        // without an interior one (h of one sign) has a wall limit that is a closed form of Phi.
+        // (closure.cpp, wall_limit, which finds them on the same 256 intervals). The wall limit
+        // is a closed form of Phi without an interior one (h of one sign), or with a single
+        // stable one, which every u0 in (0, 1) reaches.
         auto h = [&m](double u) {
             const double D = (m.g_aa - m.g_ba) * u + (m.g_ab - m.g_bb) * (1.0 - u);
             return m.c_b - D - m.c_a * std::exp(std::fmin(m.p * u, 700.0));
         };
         const double h0 = h(0.0);
         if (!(h0 != 0.0) || !std::isfinite(h0)) return false;
+        int changes = 0;
+        double lo = 0.0, hi = 0.0, h_prev = h0;
         for (int k = 1; k <= 256; ++k) {
-            const double hk = h(k / 256.0);
-            if (!(hk != 0.0 && (hk > 0) == (h0 > 0))) return false;
+            const double u = k / 256.0, hk = h(u);
+            if (!(hk != 0.0) || !std::isfinite(hk)) return false;
+            if ((hk > 0) != (h_prev > 0)) ++changes, lo = (k - 1) / 256.0, hi = u;
+            h_prev = hk;
         }
-        return true;
+        if (changes == 0) return true;
+        if (changes > 1) return false;
+        for (int it = 0; it < 200 && hi - lo > 1e-16; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            ((h(mid) > 0) == (h0 > 0) ? lo : hi) = mid;
+        }
+        return stable_at_wall(closure, 0.5 * (lo + hi));
     }
     // p = 0: h(u) = A + B u is linear.
     const double A = m.c_b - m.c_a - (m.g_ab - m.g_bb);
@@ -81,10 +101,7 @@ bool phi_interpolant_applies(const Closure& closure) {
     const double u_star = -A / B;
     if (!(u_star > 0.0 && u_star < 1.0)) return true;
     // An interior fixed point: only a stable one is reached from both sides whatever u_end.
-    const double d = 1e-3 * std::fmin(u_star, 1.0 - u_star);
-    const ClosurePoint below = closure.at(u_star - d, HUGE_VAL, false, false);
-    const ClosurePoint above = closure.at(u_star + d, HUGE_VAL, false, false);
-    return below.exists && above.exists && (u_star - d) - below.phi > 0.0 && (u_star + d) - above.phi < 0.0;
+    return stable_at_wall(closure, u_star);
 }
 
 void half_fill_closed_metrics(const Mixture& m, double Phi, Metrics* out) {
@@ -118,6 +135,7 @@ PhiInterpolant::PhiInterpolant(const Mixture& m, const SolveOptions& options, bo
         phi_wall_low_ = lo.phi_wall;
         phi_wall_high_ = hi.phi_wall;
         if (!std::isfinite(phi_wall_low_) || !std::isfinite(phi_wall_high_)) return;
+        wall_per_point_ = m.p != 0.0 && phi_wall_low_ != 0.0 && phi_wall_low_ != 1.0;
     }
     Wants wants;
     wants.asymmetry = false;  // (bed integrals and wall are always computed: solver.hpp)
@@ -202,7 +220,9 @@ bool PhiInterpolant::metrics(double Phi, Metrics* out) const {
     } else {
         out->u0 = Phi;
         out->phi_core = closure_.at(Phi, 0.0, false, false).phi;
-        out->phi_wall = phi_wall_low_;
+        // A single stable interior fixed point (p != 0): its root as the per-point path finds it
+        // from this u0 (a bisection whose last bits depend on the start), else the closed form.
+        out->phi_wall = wall_per_point_ ? closure_.at(closure_.wall_limit(Phi), HUGE_VAL).phi : phi_wall_low_;
     }
     out->asymmetry = out->loading_residual = NAN;
     out->index = std::sqrt(std::exp(h) * Phi * (1.0 - Phi));

@@ -90,7 +90,8 @@ TEST_CASE("phi interpolant: index within rtol of an accurate reference, extremes
     std::vector<Mixture> mixtures = {size_mixture(0.01, 1.0),   size_mixture(-0.05, 10.0), size_mixture(0.5, 1.0),
                                      size_mixture(-0.97, 2.0),  size_mixture(0.99, 300.0), size_mixture(0.3, 0.5, 7.0),
                                      Mixture{2.0, 0.5, 1.5, 1.0, 3.0, 2.0, 0.0, 1.5},
-                                     Mixture{1.0, 1.4, 0.6, 1.0, 2.0, 2.0, 1.5, 1.0}};  // general, p = 1.5
+                                     Mixture{1.0, 1.4, 0.6, 1.0, 2.0, 2.0, 1.5, 1.0},   // general, p = 1.5
+                                     Mixture{1.0, 1.3, 0.8, 1.1, 0.6, 1.0, 0.5, 1.0}};  // p = 0.5, stable interior u*
     int served = 0, checked = 0;
     for (double rtol : {1e-6, 1e-8, 1e-10}) {
         Columns c;
@@ -122,7 +123,9 @@ TEST_CASE("phi interpolant: index within rtol of an accurate reference, extremes
 
 TEST_CASE("phi interpolant: other outputs are the per-point path's, statuses too", "[phi_interpolant]") {
     Columns c;
-    for (const Mixture& m : {size_mixture(0.4, 3.0), size_mixture(-0.8, 1.0), size_mixture(0.5, 0.3)})
+    // (the fourth: p = 0.5 with a single stable interior fixed point at the wall, phi_wall 0.586)
+    for (const Mixture& m : {size_mixture(0.4, 3.0), size_mixture(-0.8, 1.0), Mixture{1.0, 1.3, 0.8, 1.1, 0.6, 1.0, 0.5, 1.0},
+                             size_mixture(0.5, 0.3)})
         for (int k = 0; k < 9; ++k) c.add(m, 0.02 + 0.12 * k);
     const Result fast = run(c, 1e-8, true, 1), slow = run(c, 1e-8, false, 1);
     for (std::size_t i = 0; i < c.Phi.size(); ++i) {
@@ -177,6 +180,14 @@ TEST_CASE("phi interpolant: applies only where phi_wall is a closed form of Phi"
     CHECK(unstable.wall_limit(0.4) != unstable.wall_limit(0.6));
     CHECK(phi_interpolant_applies(stable));
     CHECK_FALSE(phi_interpolant_applies(unstable));
-    // p != 0 with an interior root of h = c_b - D - c_a e^{pu}
-    CHECK_FALSE(phi_interpolant_applies(Closure(Mixture{1, 1.2, 0.8, 1, 1, 2, 1.0, 1})));
+    // p != 0 with an interior root of h = c_b - D - c_a e^{pu}: applies when it is stable (the
+    // wall limit the same from both sides; the bench's general mixture at c_a = 0.6), not when
+    // it is unstable (0 below, 1 above)
+    const Closure stable_p(Mixture{1.0, 1.3, 0.8, 1.1, 0.6, 1.0, 0.5, 1.0});
+    const Closure unstable_p(Mixture{1.0, 1.3, 0.8, 1.0, 0.8, 1.0, -0.5, 1.0});
+    CHECK(stable_p.wall_limit(0.1) == Approx(stable_p.wall_limit(0.9)).epsilon(1e-14));
+    CHECK(stable_p.wall_limit(0.1) > 0.01);
+    CHECK(unstable_p.wall_limit(0.1) != unstable_p.wall_limit(0.9));
+    CHECK(phi_interpolant_applies(stable_p));
+    CHECK_FALSE(phi_interpolant_applies(unstable_p));
 }

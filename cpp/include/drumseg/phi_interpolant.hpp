@@ -56,6 +56,7 @@ private:
     bool to_wall_;
     Closure closure_, exchanged_;                   // the mixture, and with the labels exchanged (Phi > 1/2, p = 0)
     double phi_wall_low_ = NAN, phi_wall_high_ = NAN;  // phi_wall for Phi <= 1/2 and Phi > 1/2
+    bool wall_per_point_ = false;  // p != 0 with a stable interior fixed point: phi_wall per point
     bool usable_ = false;
     double tail_ = HUGE_VAL;
     std::size_t nfev_ = 0;
@@ -64,8 +65,8 @@ private:
 
 // Mixtures the interpolant applies to: not equal amplification (those have the variance
 // table or pred8), and a wall limit that does not depend on Phi's side of an unstable
-// interior fixed point (so that phi_wall is a closed form of Phi): for p = 0 none or a stable
-// one, for p != 0 none (h of one sign on 256 intervals).
+// interior fixed point (so that phi_wall is a closed form of Phi): none or a single stable
+// one (for p != 0 counted as h's sign changes on 256 intervals).
 bool phi_interpolant_applies(const Closure& closure);
 
 // phi_core and phi_wall of a half-filled drum at Phi computed as the per-point path does
