@@ -49,7 +49,8 @@ bool usable_slope(double g) { return std::isfinite(g) && g > 0; }  // f increase
 
 int failed_status(const Shooting& sh) { return sh.status > 0 ? STATUS_BED_UNDEFINED : STATUS_SHOOTING_FAILED; }
 
-// Newton on y0 = logit(u0) with the slope from the sensitivity (f increases with y0), safeguarded:
+// Newton on u0 (iterates kept as y0 = logit(u0)) with the slope from the sensitivity (f increases
+// with y0), safeguarded:
 // a step leaving the bracket known so far is a bisection, a step towards an unknown side at most
 // `reach` (doubled each time it is hit). The stop rule is Brent's (shoot_brent): the loading holds at
 // the latest evaluation to 1e-3 rtol of the minority's inventory, or the bracket is 1e-2 rtol wide
@@ -65,7 +66,12 @@ int shoot_newton(Shooting& sh, double rtol, double y, double f) {
         if (f == 0.0 || std::fabs(f) <= 1e-3 * rtol) return STATUS_OK;
         (f < 0 ? lo : hi) = y;
         if (hi - lo <= 1e-2 * rtol) return STATUS_OK;
-        double y_next = y - f / g;
+        // The step is Newton's in u0 = sigmoid(y) where it stays in (0, 1): the loading is nearly
+        // linear in u0 (M1 = (pi/4) u0 exactly at half fill), while the sigmoid bends it in y
+        // (percolation p = 2, fill 0.15: |f| after the first step 8e-5 against 1.8e-3 in y).
+        const double u = sigmoid(y), du = u * (1.0 - u);
+        const double u_next = u - f * du / g;
+        double y_next = (u_next > 0.0 && u_next < 1.0) ? logit(u_next) : y - f / g;
         if (std::isfinite(lo) && std::isfinite(hi)) {
             if (!(y_next > lo && y_next < hi)) y_next = 0.5 * (lo + hi);
         } else if (std::fabs(y_next - y) > reach) {
