@@ -18,18 +18,27 @@ namespace drumseg {
 
 namespace {
 
-// The nodes' own tolerance: their error (a few node rtol on ln M1, ln M1c, ln M2) stays well
-// below the interpolant's budget, and their noise sets the floor of the coefficient tail.
-constexpr double NODE_RTOL_FACTOR = 1.0 / 32;
-// The nodes' error on g = logit Phi - y, in node rtol (ln M1 - ln M1c, each a few node rtol).
-constexpr double NODE_ERROR_G = 8.0;
+std::atomic<std::size_t> total_evaluations{0};
+
+// The nodes' own tolerance: their error stays well below the interpolant's budget, and their
+// noise sets the floor of the coefficient tail.
+constexpr double NODE_RTOL_FACTOR = 1.0 / 8;
+// The nodes' error on g = logit Phi - y, in node rtol: measured up to 0.35 (served u0 against
+// the per-point path at rtol 1e-12, nodes at rtol/32 ... rtol, every scene, fill 0.05 - 0.95,
+// rtol 1e-6 - 1e-10); counted as 2.
+constexpr double NODE_ERROR_G = 2.0;
+// Per step the integrals may err by A_Y rtol of their value besides rtol of the step's
+// increment (a_y of GSL's control): ~50 steps keep 0.5 rtol overall, and the steps may grow in
+// the e^{-t} tail (15 % fewer right-hand sides).
+constexpr double A_Y = 1e-2;
+// The first step, in sigma.
+constexpr double H_START = 0.05;
 // A served point's u0 is promised to this many rtol in logit(u0) (the per-point guarantee is
 // 1000 rtol of min(Phi, 1-Phi): tests/python/test_honesty_core.py).
 constexpr double Y_BUDGET = 2.0;
 // Below this rtol the nodes would need tolerances near rounding: points go per point.
 constexpr double RTOL_MIN = 1e-11;
 
-std::atomic<std::size_t> total_evaluations{0};
 
 // What one deposition half from u0 gives (the components of NodeRhs).
 struct NodeIntegrals {
@@ -89,8 +98,8 @@ public:
         rhs_.symmetric = closure.equal_amplification();
         const double f = std::fmin(1.0, variance_floor);
         const double scale_abs[5] = {1.0, 1e-4, 1e-4, 1e-4 * std::sqrt(f), 1e-4 * f};
-        const double a_y = 4.0 * DBL_EPSILON / rtol;  // the rounding of u near 1 (species.cpp)
-        driver_ = gsl_odeiv2_driver_alloc_scaled_new(&sys_, gsl_odeiv2_step_rk8pd, 1e-3, rtol * 1e-3, rtol, a_y,
+        const double a_y = std::fmax(A_Y, 4.0 * DBL_EPSILON / rtol);  // (and the rounding of u near 1: species.cpp)
+        driver_ = gsl_odeiv2_driver_alloc_scaled_new(&sys_, gsl_odeiv2_step_rk8pd, H_START, rtol * 1e-3, rtol, a_y,
                                                      1.0, scale_abs);
         if (!driver_) throw std::runtime_error("GSL could not allocate the ODE driver");
         gsl_odeiv2_driver_set_nmax(driver_, nmax);
@@ -103,9 +112,9 @@ public:
     NodeIntegrals run(double u0) {
         const double m = std::fmin(u0, 1.0 - u0);
         const double atol = rtol_ * m;  // as the per-point path's rtol min(Phi, 1-Phi)
-        gsl_odeiv2_control_init(driver_->c, atol, rtol_, 4.0 * DBL_EPSILON / rtol_, 1.0);
+        gsl_odeiv2_control_init(driver_->c, atol, rtol_, std::fmax(A_Y, 4.0 * DBL_EPSILON / rtol_), 1.0);
         gsl_odeiv2_driver_reset(driver_);
-        gsl_odeiv2_driver_reset_hstart(driver_, 1e-3);
+        gsl_odeiv2_driver_reset_hstart(driver_, H_START);
         rhs_.u0 = u0;
         rhs_.nfev = 0;
         rhs_.failed = false;
