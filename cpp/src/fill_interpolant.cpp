@@ -66,8 +66,12 @@ int node_rhs(double sigma, const double y[], double dydt[], void* params) {
     NodeRhs& r = *static_cast<NodeRhs*>(params);
     ++r.nfev;
     const double t = sigma * sigma, dt = 2.0 * sigma;
+    // The shell's transcendentals once: e^{-t}, x = sqrt(1 - e^{-t}) (expm1 only where 1 - e^{-t}
+    // would lose digits), q = 2x e^t.
+    const double E = std::exp(-t);
+    const double x = std::sqrt(t < M_LN2 ? -std::expm1(-t) : 1.0 - E);
     const double u = y[0];
-    const double q = r.symmetric ? 0.0 : q_of_t(t, +1);
+    const double q = r.symmetric ? 0.0 : t > 700.0 ? HUGE_VAL : 2.0 * x / E;
     const double u_in = std::fmin(1.0, std::fmax(0.0, u));
     const ClosurePoint c = r.closure->at(u_in, q, false, u != u_in);
     if (!c.exists || (u_in == 1.0 && 1.0 - c.phi > 1e-12) || (u_in == 0.0 && c.phi > 1e-12)) {
@@ -75,7 +79,7 @@ int node_rhs(double sigma, const double y[], double dydt[], void* params) {
         return GSL_EBADFUNC;
     }
     dydt[0] = dt * (u - c.phi - (u - u_in) * (std::isfinite(c.dphi_du) ? c.dphi_du : 0.0));
-    const double w = dt * r.fill->weight(abs_x_of_t(t)) * 0.5 * std::exp(-t);
+    const double w = dt * r.fill->weight(x) * 0.5 * E;
     const double d = c.phi - r.u0;
     dydt[1] = c.phi * w;
     dydt[2] = (1.0 - c.phi) * w;
@@ -296,7 +300,9 @@ bool FillInterpolant::metrics(double Phi, Metrics* out) const {
         (f < 0.0 ? y_lo : y_hi) = y;
         double next = y - f / dF(y);
         if (!(next > y_lo && next < y_hi)) next = 0.5 * (y_lo + y_hi);
-        if (std::fabs(next - y) <= 1e-15 * (1.0 + std::fabs(y)) || y_hi - y_lo <= 1e-15 * (1.0 + std::fabs(y))) {
+        // Done when the step is below 1e-3 rtol in logit(u0) (Newton's next error is then its
+        // square), or the bracket at rounding.
+        if (std::fabs(next - y) <= 1e-3 * rtol_ || y_hi - y_lo <= 1e-15 * (1.0 + std::fabs(y))) {
             y = next;
             converged = true;
             break;

@@ -12,13 +12,15 @@ namespace drumseg {
 // Chebyshev coefficients of the values f_j at the Lobatto points s_j = cos(pi j / n).
 inline std::vector<double> lobatto_coefficients(const std::vector<double>& f) {
     const std::size_t n = f.size() - 1;
+    // cos(pi m / n) for m = j k mod 2n, so that the argument stays small (one table, not (n+1)^2 cosines)
+    std::vector<double> cosines(2 * n);
+    for (std::size_t m = 0; m < 2 * n; ++m) cosines[m] = std::cos(M_PI * static_cast<double>(m) / static_cast<double>(n));
     std::vector<double> c(n + 1, 0.0);
     for (std::size_t k = 0; k <= n; ++k) {
         double sum = 0.0;
         for (std::size_t j = 0; j <= n; ++j) {
             const double w = (j == 0 || j == n) ? 0.5 : 1.0;
-            // cos(pi j k / n) with j k reduced mod 2n, so that the argument stays small
-            sum += w * f[j] * std::cos(M_PI * static_cast<double>((j * k) % (2 * n)) / static_cast<double>(n));
+            sum += w * f[j] * cosines[(j * k) % (2 * n)];
         }
         c[k] = 2.0 * sum / static_cast<double>(n);
     }
