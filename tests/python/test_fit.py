@@ -9,9 +9,9 @@ import math
 import numpy as np
 import pytest
 
-from conftest import np_pred8_u
 from drumseg.fitting import FitResult, compare, fit
 from drumseg.fitting.synthetic import synthetic_profile, true_bins, bin_edges
+from drumseg.references.pred8 import np_pred8_u
 
 
 def _exact(scene, params, **kw):
@@ -53,7 +53,7 @@ def test_phi_free_and_a_fill_off_half():
 
 
 def test_plain_arrays_as_point_values_against_pred8():
-    # data built from pred8's closed form in float64 (conftest, no drumseg): point values at x
+    # data built from pred8's closed form in float64 (drumseg.references.pred8, no solver code): point values at x
     x = np.linspace(0.1, 0.9, 9)
     u = np_pred8_u(6.0, 0.4, x)
     phi = 6.0 * u / (1 + 5.0 * u)

@@ -1,7 +1,7 @@
 """The fit's model of a radial bin: bed-area weights and bin means against independent references.
 
-References: the segment geometry in mpmath (conftest.mp_geometry), pred8's closed form in float64
-(conftest.np_pred8_u, no drumseg code) and scipy's adaptive quadrature of the bin mean.
+References: the segment geometry in mpmath (drumseg.references.geometry.mp_geometry), pred8's closed form in float64
+(drumseg.references.pred8.np_pred8_u, no drumseg code) and scipy's adaptive quadrature of the bin mean.
 """
 
 import math
@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from conftest import mp_geometry, np_pred8_u
 from drumseg.fitting.data import Block, FitData
 from drumseg.fitting.model import bed_weight, layout, predict_many
+from drumseg.references.geometry import mp_geometry
+from drumseg.references.pred8 import np_pred8_u
 from drumseg.registry import SCENES
 
 

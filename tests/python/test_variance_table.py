@@ -2,10 +2,10 @@
 
 The table replaces the per-point ODE by one ODE per mixture, dB/du0 = g - B/g, from the
 half-fill identity (MODEL.md section 4). These tests hold it to references that share no code
-with it: the quadrature in y = logit(u) of test_extremes.perc_reference (SciPy DOP853), and,
-for mixtures with an interior fixed point, a SciPy integration of the model's equations. They also
-check that the table really served the points (its nfev is a few steps per point), so that a
-silent fall-back to the per-point path cannot pass for the table.
+with it: the quadrature in y = logit(u) of drumseg.references.percolation.perc_reference
+(SciPy DOP853), and, for mixtures with an interior fixed point, a SciPy integration of the model's
+equations. They also check that the table really served the points (its nfev is a few steps per
+point), so that a silent fall-back to the per-point path cannot pass for the table.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from drumseg import sweep
-from test_extremes import perc_reference
+from drumseg.references.percolation import perc_reference
 
 RTOL = 1e-8
 TABLE_NFEV = 200  # the table's per-point work is a few rk8pd steps (13 evaluations each); alone a point takes > 200
