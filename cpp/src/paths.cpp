@@ -10,6 +10,7 @@
 #include "drumseg/numerics.hpp"
 #include "drumseg/status.hpp"
 #include "drumseg/surface.hpp"
+#include "drumseg/surface_integrals.hpp"
 
 namespace drumseg {
 

@@ -1,5 +1,5 @@
-// surface.hpp: the pred8 closed form u/(1-u)^s = C1 e^{-(s-1) t} in logit form,
-// against the identity itself (long double) and an independent bisection.
+// surface.hpp: the pred8 closed form u/(1-u)^s = C1 e^{-(s-1) t} in logit form, against the
+// identity itself (long double) and an independent bisection; surface_integrals.hpp: its bed integrals.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -7,6 +7,7 @@
 
 #include "drumseg/fill.hpp"
 #include "drumseg/surface.hpp"
+#include "drumseg/surface_integrals.hpp"
 #include "reference.hpp"
 
 using namespace drumseg;
