@@ -14,6 +14,18 @@
 
 namespace drumseg {
 
+HalfResult SpeciesPath::half_at(const Closure& closure, double u0, int side, const std::vector<double>& t,
+                                std::vector<double>& u, const Fill& fill, double Phi, unsigned integrals,
+                                bool to_wall) {
+    const auto idx = argsort(t);
+    std::vector<double> ts(t.size()), us(t.size());
+    for (std::size_t k = 0; k < t.size(); ++k) ts[k] = t[idx[k]];
+    const HalfResult r = half(closure, u0, side, ts.data(), us.data(), ts.size(), fill, Phi, integrals, to_wall);
+    u.assign(t.size(), 0.0);
+    for (std::size_t k = 0; k < t.size(); ++k) u[idx[k]] = us[k];
+    return r;
+}
+
 double SpeciesPath::slope(const Closure& closure, double t, double u, int side) const {
     const double q = closure.equal_amplification() ? 0.0 : q_of_t(t, side);
     const ClosurePoint c = closure.at(u, q);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "drumseg/label_exchange.hpp"
 #include "drumseg/numerics.hpp"
 #include "drumseg/status.hpp"
 
@@ -44,11 +45,6 @@ double clenshaw(const std::vector<double>& c, double s) {
         b1 = b0;
     }
     return s * b1 - b2 + c[0];
-}
-
-// The per-point path's exchange of the species' labels (solver.cpp) for p = 0.
-Mixture labels_exchanged(const Mixture& m) {
-    return Mixture{m.g_bb, m.g_ba, m.g_ab, m.g_aa, m.c_b * std::exp(-m.p), m.c_a, m.p, m.a};
 }
 
 }  // namespace

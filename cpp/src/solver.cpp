@@ -3,17 +3,15 @@
 #include <gsl/gsl_errno.h>
 
 #include <algorithm>
-#include <cfloat>
 #include <cmath>
-#include <limits>
-#include <numeric>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "drumseg/format.hpp"
 #include "drumseg/fill.hpp"
 #include "drumseg/gsl_errors.hpp"
-#include "drumseg/hermite.hpp"
+#include "drumseg/label_exchange.hpp"
 #include "drumseg/numerics.hpp"
 #include "drumseg/paths.hpp"
 #include "drumseg/shooting.hpp"
@@ -45,79 +43,6 @@ Method choose_method(const Closure& closure, double Phi, double rtol) {
     return rtol >= 1e-6 ? Method::rkck : Method::rk8pd;
 }
 
-namespace {
-
-// Index order that sorts v ascending.
-std::vector<std::size_t> argsort(const std::vector<double>& v) {
-    std::vector<std::size_t> idx(v.size());
-    std::iota(idx.begin(), idx.end(), 0);
-    std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return v[a] < v[b]; });
-    return idx;
-}
-
-// Evaluate a half at arbitrary (unsorted) t, keeping the caller's order.
-HalfResult half_at(SpeciesPath& path, const Closure& closure, double u0, int side, const std::vector<double>& t,
-                   std::vector<double>& u, const Fill& fill, double Phi, unsigned integrals,
-                   bool to_wall = false) {
-    const auto idx = argsort(t);
-    std::vector<double> ts(t.size()), us(t.size());
-    for (std::size_t k = 0; k < t.size(); ++k) ts[k] = t[idx[k]];
-    const HalfResult r =
-        path.half(closure, u0, side, ts.data(), us.data(), ts.size(), fill, Phi, integrals, to_wall);
-    u.assign(t.size(), 0.0);
-    for (std::size_t k = 0; k < t.size(); ++k) u[idx[k]] = us[k];
-    return r;
-}
-
-// The profile arrays at x, NaN (valid False) until filled in.
-void blank_profile(Solution& sol, const std::vector<double>& x) {
-    const std::size_t n = x.size();
-    sol.x = x;
-    sol.u_alpha.assign(n, NAN);
-    sol.phi_alpha.assign(n, NAN);
-    sol.F.assign(n, NAN);
-    sol.psi.assign(n, NAN);
-    sol.valid.assign(n, 0);
-}
-
-double q_of_x(double x) { return 2.0 * x / ((1.0 - std::fabs(x)) * (1.0 + std::fabs(x))); }
-
-// Grid in t shared by both halves for the asymmetry metric: geometric from
-// t = 1e-8 (|x| = 1e-4) to the wall, so that a validity band as narrow as a few
-// hundredths around x = 0 still holds many points.
-std::vector<double> asymmetry_grid() {
-    std::vector<double> t;
-    const int n = 96;
-    for (int k = 0; k < n; ++k) t.push_back(1e-8 * std::pow(36.0 / 1e-8, k / (n - 1.0)));
-    return t;
-}
-
-// With percolation (equal amplification only) the screening e^{p u_alpha} moves to the new
-// beta: phi_beta = c_b e^{-p} e^{p u'} u' / (c_b e^{-p} e^{p u'} u' + c_a (1-u')), u' = u_beta,
-// i.e. the same closure with c_a' / c_b' = (c_b / c_a) e^{-p}, p' = p: only the ratio matters
-// there (phi, the wall limit), taken in logs so that c_b e^{-p} cannot underflow. p = 0: the
-// plain exchange (the general closure depends on c_a, c_b themselves).
-Mixture labels_exchanged(const Mixture& m) {
-    const double c_ratio = m.p == 0.0 ? m.c_b : std::exp(std::log(m.c_b) - std::log(m.c_a) - m.p);
-    return Mixture{m.g_bb, m.g_ba, m.g_ab, m.g_aa, c_ratio, m.p == 0.0 ? m.c_a : 1.0, m.p, m.a};
-}
-
-// A trace of beta (Phi -> 1) would live in the digits of u ~ 1 on the ODE path: solve for
-// beta instead, exchanging the species' labels (exact for p = 0; S, P, Q and so F are
-// symmetric in the labels), and map back.
-// (p < 0 is left alone: exchanged, its screening layer at u_alpha ~ 1 - e^{p} becomes
-// resolvable in u_beta and stiff enough to stall msbdf, while unexchanged it is below the
-// rounding of u and harmless for p >= -50. Nor when c_a' would not be a normal number.)
-bool exchanges_labels(const Mixture& m, const Closure& closure, double Phi, bool method_is_closed_form) {
-    if (!(Phi > 0.5) || method_is_closed_form) return false;
-    if (m.p == 0.0) return true;
-    if (!(closure.equal_amplification() && m.p > 0.0 && m.p < 700.0)) return false;
-    const double c = labels_exchanged(m).c_a;
-    return c >= DBL_MIN && c <= DBL_MAX;
-}
-
-}  // namespace
-
 Method resolved_method(const Mixture& mixture, double Phi, double fill, double rtol) {
     validate_Phi(Phi);
     make_fill(fill);
@@ -127,12 +52,6 @@ Method resolved_method(const Mixture& mixture, double Phi, double fill, double r
     if (!exchanges_labels(mixture, closure, Phi, method == Method::closed_form)) return method;
     return choose_method(Closure(labels_exchanged(mixture)), 1.0 - Phi, rtol);  // as solve_exchanged's solve
 }
-
-namespace {
-bool all_finite(const std::vector<double>& v) {
-    return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
-}
-}  // namespace
 
 PointSolver::PointSolver(const SolveOptions& options) : opts_(options) {
     disable_gsl_abort();
@@ -167,148 +86,197 @@ Solution solve(const Mixture& mixture, double Phi, double fill, const Flow* flow
 
 Solution PointSolver::solve_exchanged(const Mixture& m, double Phi, double fill, const Flow* flow,
                                      const std::vector<double>& x, const Wants& wants) {
-    // (F is not invariant for p != 0, since P scales by e^{-p u_alpha}: it is recomputed below
-    // with the original closure.)
     const Mixture swapped = labels_exchanged(m);
-    Flow flow_swapped;
-    if (flow) flow_swapped = Flow{flow->g, flow->theta_b, flow->theta_a, flow->mu_b, flow->mu_a, flow->lam};
+    const Flow flow_swapped = flow ? labels_exchanged(*flow) : Flow{};
     // This solver's own workspaces (1 - Phi < 1/2: no second exchange).
     Solution s = this->solve(swapped, 1.0 - Phi, fill, flow ? &flow_swapped : nullptr, x, wants);
-    for (double& u : s.u_alpha) u = 1.0 - u;
-    for (double& phi : s.phi_alpha) phi = 1.0 - phi;
-    Metrics& mt = s.metrics;
-    mt.u0 = 1.0 - mt.u0;
-    mt.phi_core = 1.0 - mt.phi_core;
-    mt.phi_wall = 1.0 - mt.phi_wall;
-    mt.loading_residual = -mt.loading_residual;
-    if (m.p != 0.0) {
-        const Closure original(m);
-        for (std::size_t k = 0; k < s.x.size(); ++k) {
-            if (!std::isfinite(s.u_alpha[k])) continue;
-            const ClosurePoint c = original.at(s.u_alpha[k], q_of_x(s.x[k]));
-            s.F[k] = c.F;
-            s.psi[k] = c.psi;
-            s.valid[k] = c.valid;
-        }
-    }
-    return s;  // index, lacey, asymmetry, v, R (and for p = 0 F, psi, valid) are exchange-invariant
+    map_back_exchanged(s, m);
+    return s;
 }
 
-Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_fraction, const Flow* flow,
-                            const std::vector<double>& x, const Wants& wants) {
-    const SolveOptions& options = opts_;
-    validate_Phi(Phi);
-    const Closure closure(mixture);
-    const Fill fill = make_fill(fill_fraction);
-    if (flow) validate(*flow);
+namespace {
+
+// The parts of one point's solve, each of one concern, in the order solve() runs them.
+
+// The profile arrays at x, NaN (valid False) until filled in.
+void blank_profile(Solution& sol, const std::vector<double>& x) {
+    const std::size_t n = x.size();
+    sol.x = x;
+    sol.u_alpha.assign(n, NAN);
+    sol.phi_alpha.assign(n, NAN);
+    sol.F.assign(n, NAN);
+    sol.psi.assign(n, NAN);
+    sol.valid.assign(n, 0);
+}
+
+// A failure's metrics: none.
+void no_metrics(Metrics& m) {
+    m.u0 = m.index = m.lacey = m.phi_core = m.phi_wall = m.asymmetry = m.loading_residual = NAN;
+}
+
+// One point as the parts see it.
+struct Point {
+    const Closure& closure;
+    const Fill& fill;
+    double Phi;
+    SpeciesPath& path;
+    bool symmetric;  // equal amplification: an autonomous pred7, x < 0 served from x > 0
+};
+
+void validate_x(const std::vector<double>& x) {
     for (double xi : x)
         if (!(std::isfinite(xi) && xi > -1.0 && xi < 1.0))
             throw std::invalid_argument("x must lie in (-1, 1) (position along the free surface), got " +
                                         format_number(xi));
+}
 
-    const Method method = options.method == Method::automatic ? choose_method(closure, Phi, options.rtol)
-                                                              : options.method;
+// The method asked for, or the one "auto" resolves to at this point.
+Method method_at(const SolveOptions& options, const Closure& closure, double Phi) {
+    const Method method =
+        options.method == Method::automatic ? choose_method(closure, Phi, options.rtol) : options.method;
     if (method == Method::closed_form && !closure.surface_closed_form())
         throw std::invalid_argument(
             "method 'closed-form' needs the surface scene (equal amplification and p = 0); use 'auto' or an "
             "ODE stepper");
-    if (exchanges_labels(mixture, closure, Phi, method == Method::closed_form))
-        return solve_exchanged(mixture, Phi, fill_fraction, flow, x, wants);
-    const double atol = options.atol > 0 ? options.atol : options.rtol * std::fmin(Phi, 1.0 - Phi);
-    SpeciesPath* path = &path_for(method, atol);
+    return method;
+}
 
-    Solution sol;
-    sol.method = method_name(method);
+// u0 from the loading condition (load, MODEL.md section 4).
+struct LoadingRoot {
+    double u0 = 0.0;
     int status = STATUS_OK;
-
-    // u0: exact at half fill in every scene (MODEL.md section 4), else shooting.
-    double u0 = Phi;
+    std::size_t nfev = 0;
     // The ODE path carries M1 and M2 together: the shooting's last half (at the root) is the
     // deposition half itself when no profile point and no wall value is asked for.
     bool have_dep = false;
-    HalfResult dep_shot;
-    if (!fill.half()) {
-        Shooting sh{path, &closure, &fill, Phi};
-        status = shoot_u0(sh, options.rtol, &u0);
-        sol.nfev += sh.nfev;
-        // u0 is as accurate as the loading excess f(u0) over its slope: where the loading
-        // hardly depends on u0 (a nearly fully segregated bed) the same integration error moves
-        // u0 by more than rtol of the trace. Shoot again with the ODE tolerance tightened by
-        // that slope, or say that rtol cannot be reached (STATUS_TOLERANCE).
-        const double sigma = status == STATUS_OK ? loading_sensitivity(sh, Phi) : 1.0;
-        if (sigma < 0.5) {
-            const double rtol_ode = options.rtol * sigma / 2;
-            if (rtol_ode < MIN_ODE_RTOL) {
-                status = STATUS_TOLERANCE;
-            } else {
-                path->set_tolerances(rtol_ode, rtol_ode * std::fmin(Phi, 1.0 - Phi));
-                sh = Shooting{path, &closure, &fill, Phi};
-                status = shoot_u0(sh, rtol_ode, &u0);
-                sol.nfev += sh.nfev;
-                path->set_tolerances(options.rtol, atol);
-            }
-        }
-        have_dep = method != Method::closed_form && status == STATUS_OK && sigmoid(sh.y_last[0]) == u0 &&
-                   sigma >= 0.5;
-        if (have_dep) dep_shot = sh.r_last;
-        if (status != STATUS_OK) {
-            // No loading-consistent profile: nothing to show but the reason.
-            blank_profile(sol, x);
-            if (flow) sol.v.assign(x.size(), NAN), sol.R.assign(x.size(), NAN);
-            Metrics& m = sol.metrics;
-            m.u0 = m.index = m.lacey = m.phi_core = m.phi_wall = m.asymmetry = m.loading_residual = NAN;
-            sol.status = status;
-            sol.message = status_message(status);
-            return sol;
+    HalfResult dep{};
+};
+
+LoadingRoot solve_loading(const Point& pt, double rtol, double atol, bool closed_form) {
+    LoadingRoot root;
+    // u0: exact at half fill in every scene (MODEL.md section 4), else shooting.
+    root.u0 = pt.Phi;
+    if (pt.fill.half()) return root;
+    Shooting sh{&pt.path, &pt.closure, &pt.fill, pt.Phi};
+    root.status = shoot_u0(sh, rtol, &root.u0);
+    root.nfev += sh.nfev;
+    // u0 is as accurate as the loading excess f(u0) over its slope: where the loading
+    // hardly depends on u0 (a nearly fully segregated bed) the same integration error moves
+    // u0 by more than rtol of the trace. Shoot again with the ODE tolerance tightened by
+    // that slope, or say that rtol cannot be reached (STATUS_TOLERANCE).
+    const double sigma = root.status == STATUS_OK ? loading_sensitivity(sh, pt.Phi) : 1.0;
+    if (sigma < 0.5) {
+        const double rtol_ode = rtol * sigma / 2;
+        if (rtol_ode < MIN_ODE_RTOL) {
+            root.status = STATUS_TOLERANCE;
+        } else {
+            pt.path.set_tolerances(rtol_ode, rtol_ode * std::fmin(pt.Phi, 1.0 - pt.Phi));
+            sh = Shooting{&pt.path, &pt.closure, &pt.fill, pt.Phi};
+            root.status = shoot_u0(sh, rtol_ode, &root.u0);
+            root.nfev += sh.nfev;
+            pt.path.set_tolerances(rtol, atol);
         }
     }
+    root.have_dep =
+        !closed_form && root.status == STATUS_OK && sigmoid(sh.y_last[0]) == root.u0 && sigma >= 0.5;
+    if (root.have_dep) root.dep = sh.r_last;
+    return root;
+}
 
-    // Split requested points by half; symmetric closures serve x < 0 from x > 0.
-    const bool symmetric = closure.equal_amplification();
-    std::vector<double> t_dep, t_ero;
-    std::vector<std::size_t> at_dep, at_ero;
+// No loading-consistent profile: nothing to show but the reason.
+Solution no_profile(Solution sol, const std::vector<double>& x, bool with_flow, int status) {
+    blank_profile(sol, x);
+    if (with_flow) sol.v.assign(x.size(), NAN), sol.R.assign(x.size(), NAN);
+    no_metrics(sol.metrics);
+    sol.status = status;
+    sol.message = status_message(status);
+    return sol;
+}
+
+// Grid in t shared by both halves for the asymmetry metric: geometric from
+// t = 1e-8 (|x| = 1e-4) to the wall, so that a validity band as narrow as a few
+// hundredths around x = 0 still holds many points.
+std::vector<double> asymmetry_grid() {
+    std::vector<double> t;
+    const int n = 96;
+    for (int k = 0; k < n; ++k) t.push_back(1e-8 * std::pow(36.0 / 1e-8, k / (n - 1.0)));
+    return t;
+}
+
+// Where the requested x go: t on the deposition half (x >= 0; every x when symmetric, since
+// x < 0 is served from x > 0) and on the erosion half, each followed by the asymmetry grid.
+struct HalfTargets {
+    std::vector<double> t_dep, t_ero;          // the x's t, then t_asym
+    std::vector<std::size_t> at_dep, at_ero;   // the x's index of each of the first n_dep, n_ero
+    std::size_t n_dep = 0, n_ero = 0;
+    std::vector<double> t_asym;                // empty unless the asymmetry metric is asked for
+};
+
+HalfTargets half_targets(const std::vector<double>& x, bool symmetric, bool asymmetric_metric) {
+    HalfTargets h;
     for (std::size_t k = 0; k < x.size(); ++k) {
         const bool dep = x[k] >= 0 || symmetric;
-        (dep ? t_dep : t_ero).push_back(t_of_x(x[k]));
-        (dep ? at_dep : at_ero).push_back(k);
+        (dep ? h.t_dep : h.t_ero).push_back(t_of_x(x[k]));
+        (dep ? h.at_dep : h.at_ero).push_back(k);
     }
-    const bool asymmetric_metric = wants.asymmetry && !symmetric;
-    const std::vector<double> t_asym = asymmetric_metric ? asymmetry_grid() : std::vector<double>{};
-    const std::size_t n_dep = t_dep.size(), n_ero = t_ero.size();
-    t_dep.insert(t_dep.end(), t_asym.begin(), t_asym.end());
-    t_ero.insert(t_ero.end(), t_asym.begin(), t_asym.end());
+    if (asymmetric_metric) h.t_asym = asymmetry_grid();
+    h.n_dep = h.t_dep.size();
+    h.n_ero = h.t_ero.size();
+    h.t_dep.insert(h.t_dep.end(), h.t_asym.begin(), h.t_asym.end());
+    h.t_ero.insert(h.t_ero.end(), h.t_asym.begin(), h.t_asym.end());
+    return h;
+}
 
+bool all_finite(const std::vector<double>& v) {
+    return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+}
+
+// pred7 on each half from u(0) = u0: the metrics' pass over the deposition half and the
+// profile at the targets.
+struct Halves {
+    HalfResult dep;                  // the deposition half with both bed integrals
+    std::vector<double> u_dep, u_ero;  // u at HalfTargets' t_dep, t_ero
+    int status = STATUS_OK;
+    std::size_t nfev = 0;
+};
+
+Halves integrate_halves(const Point& pt, const LoadingRoot& root, const HalfTargets& h, bool closed_form) {
+    Halves out;
     // The metrics' pass over the deposition half is the same whatever is asked for: both bed
     // integrals (the loading guard needs M1), on to the wall in non-autonomous scenes (a model
     // limit there leaves no bed), and no stops at profile points (they would change the steps):
     // so a point's status and metrics do not depend on the outputs or the x asked for.
-    const bool to_wall = !symmetric;
-    const bool reuse = have_dep && !to_wall;
-    const HalfResult dep =
-        reuse ? dep_shot : path->half(closure, u0, +1, nullptr, nullptr, 0, fill, Phi, BOTH_INTEGRALS, to_wall);
-    if (!reuse) sol.nfev += dep.nfev;  // (a reused half is counted in the shooting's work)
+    const bool to_wall = !pt.symmetric;
+    const bool reuse = root.have_dep && !to_wall;
+    out.dep = reuse ? root.dep
+                    : pt.path.half(pt.closure, root.u0, +1, nullptr, nullptr, 0, pt.fill, pt.Phi, BOTH_INTEGRALS,
+                                   to_wall);
+    if (!reuse) out.nfev += out.dep.nfev;  // (a reused half is counted in the shooting's work)
     // A model limit before the wall on the deposition half: the profile up to there, no metrics.
-    status = combine_status(status, dep.status > 0 ? STATUS_BED_UNDEFINED : dep.status);
+    out.status = combine_status(out.status, out.dep.status > 0 ? STATUS_BED_UNDEFINED : out.dep.status);
     // The profile (and the asymmetry grid) on the deposition half: a second pass, when asked for.
-    std::vector<double> u_dep, u_ero;
-    if (!t_dep.empty()) {
+    if (!h.t_dep.empty()) {
         // (with the integrals too: their error control keeps u's steps as fine as the metrics')
-        const unsigned integrals = method == Method::closed_form ? NO_INTEGRALS : BOTH_INTEGRALS;
-        const HalfResult r = half_at(*path, closure, u0, +1, t_dep, u_dep, fill, Phi, integrals);
-        sol.nfev += r.nfev;
-        status = combine_status(status, r.status > 0 ? STATUS_BED_UNDEFINED : r.status);
-        if (r.status == STATUS_OK && !all_finite(u_dep)) status = combine_status(status, STATUS_NOT_FINITE);
+        const unsigned integrals = closed_form ? NO_INTEGRALS : BOTH_INTEGRALS;
+        const HalfResult r = pt.path.half_at(pt.closure, root.u0, +1, h.t_dep, out.u_dep, pt.fill, pt.Phi, integrals);
+        out.nfev += r.nfev;
+        out.status = combine_status(out.status, r.status > 0 ? STATUS_BED_UNDEFINED : r.status);
+        if (r.status == STATUS_OK && !all_finite(out.u_dep)) out.status = combine_status(out.status, STATUS_NOT_FINITE);
     }
-    HalfResult ero;
-    if (!symmetric && !t_ero.empty()) {
-        ero = half_at(*path, closure, u0, -1, t_ero, u_ero, fill, Phi, NO_INTEGRALS);
-        sol.nfev += ero.nfev;
-        status = combine_status(status, ero.status);
-        if (ero.status == STATUS_OK && !all_finite(u_ero)) status = combine_status(status, STATUS_NOT_FINITE);
+    if (!pt.symmetric && !h.t_ero.empty()) {
+        const HalfResult ero =
+            pt.path.half_at(pt.closure, root.u0, -1, h.t_ero, out.u_ero, pt.fill, pt.Phi, NO_INTEGRALS);
+        out.nfev += ero.nfev;
+        out.status = combine_status(out.status, ero.status);
+        if (ero.status == STATUS_OK && !all_finite(out.u_ero))
+            out.status = combine_status(out.status, STATUS_NOT_FINITE);
     }
+    return out;
+}
 
-    // Profile at the requested x.
-    const std::size_t n = x.size();
+// The profile at the requested x from u there: phi, F, psi and valid of the closure (e16, final3, final4).
+void fill_profile(Solution& sol, const Closure& closure, const std::vector<double>& x, const HalfTargets& h,
+                  const Halves& halves) {
     blank_profile(sol, x);
     auto fill_point = [&](std::size_t k, double u) {
         if (!std::isfinite(u)) return;
@@ -320,77 +288,98 @@ Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_frac
         sol.psi[k] = c.psi;
         sol.valid[k] = c.valid;
     };
-    for (std::size_t j = 0; j < n_dep; ++j) fill_point(at_dep[j], u_dep[j]);
-    for (std::size_t j = 0; j < n_ero; ++j) fill_point(at_ero[j], u_ero[j]);
+    for (std::size_t j = 0; j < h.n_dep; ++j) fill_point(h.at_dep[j], halves.u_dep[j]);
+    for (std::size_t j = 0; j < h.n_ero; ++j) fill_point(h.at_ero[j], halves.u_ero[j]);
+}
 
-    // Metrics (MODEL.md section 7).
-    Metrics& m = sol.metrics;
-    m.u0 = u0;
-    m.phi_core = closure.at(u0, 0.0).phi;
-    // Autonomous scenes: the direction of u(t) never changes, u0 decides the limit.
-    m.phi_wall = closure.at(closure.wall_limit(symmetric ? u0 : dep.u_end), HUGE_VAL).phi;
-    m.index = index_of_variance(bed_variance(dep.M2, fill), Phi);
-    m.loading_residual = loading_residual(dep.M1, dep.M1c, Phi, fill);
-    status = combine_status(status, check_loading(m.loading_residual, Phi, options.rtol));
-    if (asymmetric_metric) {
-        double worst = 0.0;
-        for (std::size_t j = 0; j < t_asym.size(); ++j) {
-            const double up = u_dep[n_dep + j], um = u_ero[n_ero + j];
-            if (!std::isfinite(up) || !std::isfinite(um)) continue;
-            const double q = q_of_t(t_asym[j], +1);
-            const ClosurePoint cp = closure.at(up, q), cm = closure.at(um, -q);
-            if (!cp.exists || !cm.exists) continue;
-            if (!(cp.valid && cm.valid)) continue;
-            worst = std::fmax(worst, std::fabs(cp.phi - cm.phi));
-        }
-        m.asymmetry = worst;
+// max |phi(x) - phi(-x)| over the valid band, on the asymmetry grid (MODEL.md section 7).
+double asymmetry(const Closure& closure, const HalfTargets& h, const Halves& halves) {
+    double worst = 0.0;
+    for (std::size_t j = 0; j < h.t_asym.size(); ++j) {
+        const double up = halves.u_dep[h.n_dep + j], um = halves.u_ero[h.n_ero + j];
+        if (!std::isfinite(up) || !std::isfinite(um)) continue;
+        const double q = q_of_t(h.t_asym[j], +1);
+        const ClosurePoint cp = closure.at(up, q), cm = closure.at(um, -q);
+        if (!cp.exists || !cm.exists) continue;
+        if (!(cp.valid && cm.valid)) continue;
+        worst = std::fmax(worst, std::fabs(cp.phi - cm.phi));
     }
-    status = combine_status(status, check_metrics(m, options.rtol));
+    return worst;
+}
 
-    if (!status_success(status))
-        m.u0 = m.index = m.lacey = m.phi_core = m.phi_wall = m.asymmetry = m.loading_residual = NAN;
+// The metrics (MODEL.md section 7) and the checks a success must pass: the loading identity
+// (load, a conservation check) and finite, in-range values. Returns the checks' status.
+int bed_metrics(const Point& pt, double u0, const HalfTargets& h, const Halves& halves, bool asymmetric_metric,
+                double rtol, Metrics& m) {
+    m.u0 = u0;
+    m.phi_core = pt.closure.at(u0, 0.0).phi;
+    // Autonomous scenes: the direction of u(t) never changes, u0 decides the limit.
+    m.phi_wall = pt.closure.at(pt.closure.wall_limit(pt.symmetric ? u0 : halves.dep.u_end), HUGE_VAL).phi;
+    m.index = index_of_variance(bed_variance(halves.dep.M2, pt.fill), pt.Phi);
+    m.loading_residual = loading_residual(halves.dep.M1, halves.dep.M1c, pt.Phi, pt.fill);
+    int status = check_loading(m.loading_residual, pt.Phi, rtol);
+    if (asymmetric_metric) m.asymmetry = asymmetry(pt.closure, h, halves);
+    return combine_status(status, check_metrics(m, rtol));
+}
+
+// v (final5; pred4 where C does not depend on u) and R = (1 - x^2) / (2 v) (pred2) at x.
+// Returns the status of the point with the velocity's.
+int add_velocity(const Flow& flow, const Point& pt, double u0, const std::vector<double>& x, double rtol,
+                 int status, Solution& sol) {
+    const std::size_t n = x.size();
+    sol.v.assign(n, NAN);
+    sol.R.assign(n, NAN);
+    if (!flow.composition_dependent()) {
+        const double C = flow.C(0.5);
+        for (std::size_t k = 0; k < n; ++k) sol.v[k] = velocity_closed_form(C, flow.lam, x[k]);
+    } else {
+        const int v_status = composition_dependent_velocity(flow, pt.path, pt.closure, u0, pt.fill, pt.Phi,
+                                                            pt.symmetric, x, rtol, sol.v, &sol.nfev);
+        // Assigned, not combined, as before solve() was split: STATUS_VELOCITY_UNDEFINED replaces
+        // even a failure code of the profile or metrics.
+        status = v_status == STATUS_VELOCITY_UNDEFINED ? v_status : combine_status(status, v_status);
+    }
+    for (std::size_t k = 0; k < n; ++k) sol.R[k] = layer_content(sol.v[k], x[k]);
+    return status;
+}
+
+}  // namespace
+
+Solution PointSolver::solve(const Mixture& mixture, double Phi, double fill_fraction, const Flow* flow,
+                            const std::vector<double>& x, const Wants& wants) {
+    // Input validation, in this order (the first bad parameter is named).
+    validate_Phi(Phi);
+    const Closure closure(mixture);
+    const Fill fill = make_fill(fill_fraction);
+    if (flow) validate(*flow);
+    validate_x(x);
+    const Method method = method_at(opts_, closure, Phi);
+    const bool closed_form = method == Method::closed_form;
+    if (exchanges_labels(mixture, closure, Phi, closed_form))
+        return solve_exchanged(mixture, Phi, fill_fraction, flow, x, wants);
+
+    const double atol = opts_.atol > 0 ? opts_.atol : opts_.rtol * std::fmin(Phi, 1.0 - Phi);
+    const Point pt{closure, fill, Phi, path_for(method, atol), closure.equal_amplification()};
+    Solution sol;
+    sol.method = method_name(method);
+
+    const LoadingRoot root = solve_loading(pt, opts_.rtol, atol, closed_form);
+    sol.nfev += root.nfev;
+    if (root.status != STATUS_OK) return no_profile(std::move(sol), x, flow != nullptr, root.status);
+
+    const bool asymmetric_metric = wants.asymmetry && !pt.symmetric;
+    const HalfTargets targets = half_targets(x, pt.symmetric, asymmetric_metric);
+    const Halves halves = integrate_halves(pt, root, targets, closed_form);
+    sol.nfev += halves.nfev;
+    int status = halves.status;
+    fill_profile(sol, closure, x, targets, halves);
+
+    Metrics& m = sol.metrics;
+    status = combine_status(status, bed_metrics(pt, root.u0, targets, halves, asymmetric_metric, opts_.rtol, m));
+    if (!status_success(status)) no_metrics(m);
 
     // Velocity and active-layer content, only when a Flow is given.
-    if (flow) {
-        sol.v.assign(n, NAN);
-        sol.R.assign(n, NAN);
-        if (!flow->composition_dependent()) {
-            const double C = flow->C(0.5);
-            for (std::size_t k = 0; k < n; ++k) sol.v[k] = velocity_closed_form(C, flow->lam, x[k]);
-        } else {
-            // u(x) between solver points: Hermite in t on each half, exact slopes.
-            const int N = 2000;
-            std::vector<double> tg(N + 1);
-            for (int k = 0; k <= N; ++k) tg[k] = T_WALL * k / N;
-            bool closure_breaks = false;
-            auto build = [&](int side) {
-                std::vector<double> ug, dg(N + 1);
-                const HalfResult r = half_at(*path, closure, u0, side, tg, ug, fill, Phi, NO_INTEGRALS);
-                sol.nfev += r.nfev;
-                closure_breaks = closure_breaks || r.status == STATUS_CLOSURE_BREAKS;
-                for (int k = 0; k <= N; ++k) dg[k] = path->slope(closure, tg[k], ug[k], side);
-                return Hermite(tg, ug, dg);
-            };
-            const Hermite h_dep = build(+1);
-            const Hermite h_ero = symmetric ? h_dep : build(-1);
-            const std::function<double(double)> u_of_x = [&](double xx) {
-                return xx >= 0 ? h_dep(t_of_x(xx)) : h_ero(t_of_x(xx));
-            };
-            const auto idx = argsort(x);
-            std::vector<double> xs(n), vs(n);
-            for (std::size_t k = 0; k < n; ++k) xs[k] = x[idx[k]];
-            if (closure_breaks) {
-                // v(x) integrates C(u) from x = -1: undefined wherever u is upstream-undefined.
-                status = STATUS_VELOCITY_UNDEFINED;
-            } else {
-                const int vs_status =
-                    velocity_ode(*flow, u_of_x, xs.data(), vs.data(), n, options.rtol, &sol.nfev);
-                for (std::size_t k = 0; k < n; ++k) sol.v[idx[k]] = vs[k];
-                status = combine_status(status, vs_status);
-            }
-        }
-        for (std::size_t k = 0; k < n; ++k) sol.R[k] = layer_content(sol.v[k], x[k]);
-    }
+    if (flow) status = add_velocity(*flow, pt, root.u0, x, opts_.rtol, status, sol);
 
     sol.status = status;
     sol.message = status_message(status);

@@ -9,6 +9,9 @@
 
 #include "drumseg/format.hpp"
 #include "drumseg/gsl_errors.hpp"
+#include "drumseg/hermite.hpp"
+#include "drumseg/numerics.hpp"
+#include "drumseg/paths.hpp"
 #include "drumseg/status.hpp"
 
 namespace drumseg {
@@ -123,6 +126,38 @@ int velocity_ode(const Flow& flow, const std::function<double(double)>& u_of_x, 
     }
     gsl_odeiv2_driver_free(d);
     if (nfev) *nfev += r.nfev;
+    return status;
+}
+
+int composition_dependent_velocity(const Flow& flow, SpeciesPath& path, const Closure& closure, double u0,
+                                   const Fill& fill, double Phi, bool symmetric, const std::vector<double>& x,
+                                   double rtol, std::vector<double>& v, std::size_t* nfev) {
+    // u(x) between solver points: Hermite in t on each half, exact slopes.
+    const int N = 2000;
+    std::vector<double> tg(N + 1);
+    for (int k = 0; k <= N; ++k) tg[k] = T_WALL * k / N;
+    bool closure_breaks = false;
+    auto build = [&](int side) {
+        std::vector<double> ug, dg(N + 1);
+        const HalfResult r = path.half_at(closure, u0, side, tg, ug, fill, Phi, NO_INTEGRALS);
+        if (nfev) *nfev += r.nfev;
+        closure_breaks = closure_breaks || r.status == STATUS_CLOSURE_BREAKS;
+        for (int k = 0; k <= N; ++k) dg[k] = path.slope(closure, tg[k], ug[k], side);
+        return Hermite(tg, ug, dg);
+    };
+    const Hermite h_dep = build(+1);
+    const Hermite h_ero = symmetric ? h_dep : build(-1);
+    // v(x) integrates C(u) from x = -1: undefined wherever u is upstream-undefined.
+    if (closure_breaks) return STATUS_VELOCITY_UNDEFINED;
+    const std::function<double(double)> u_of_x = [&](double xx) {
+        return xx >= 0 ? h_dep(t_of_x(xx)) : h_ero(t_of_x(xx));
+    };
+    const std::size_t n = x.size();
+    const auto idx = argsort(x);
+    std::vector<double> xs(n), vs(n);
+    for (std::size_t k = 0; k < n; ++k) xs[k] = x[idx[k]];
+    const int status = velocity_ode(flow, u_of_x, xs.data(), vs.data(), n, rtol, nfev);
+    for (std::size_t k = 0; k < n; ++k) v[idx[k]] = vs[k];
     return status;
 }
 

@@ -1,7 +1,11 @@
 // Small numerically careful helpers shared by the core.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <numeric>
+#include <vector>
 
 namespace drumseg {
 
@@ -26,6 +30,16 @@ inline double abs_x_of_t(double t) { return std::sqrt(-std::expm1(-t)); }
 inline double q_of_t(double t, int side) {
     if (t > 700.0) return side * HUGE_VAL;
     return side * 2.0 * abs_x_of_t(t) * std::exp(t);
+}
+// q = 2x / (1-x^2) at x itself, 1 - x^2 formed as (1-|x|)(1+|x|).
+inline double q_of_x(double x) { return 2.0 * x / ((1.0 - std::fabs(x)) * (1.0 + std::fabs(x))); }
+
+// Index order that sorts v ascending (stable: equal values keep their order).
+inline std::vector<std::size_t> argsort(const std::vector<double>& v) {
+    std::vector<std::size_t> idx(v.size());
+    std::iota(idx.begin(), idx.end(), 0);
+    std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return v[a] < v[b]; });
+    return idx;
 }
 
 }  // namespace drumseg

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <memory>
+#include <vector>
 
 #include "drumseg/closure.hpp"
 #include "drumseg/fill.hpp"
@@ -29,6 +30,10 @@ public:
                             unsigned integrals, bool to_wall = false) = 0;
     // Per point: the absolute tolerance scales with min(Phi, 1-Phi).
     virtual void set_tolerances(double rtol, double atol) = 0;
+    // half() at the t in any order, u in the caller's order.
+    HalfResult half_at(const Closure& closure, double u0, int side, const std::vector<double>& t,
+                       std::vector<double>& u, const Fill& fill, double Phi, unsigned integrals,
+                       bool to_wall = false);
     // du/dt at (t, u) on the half `side`: u - phi.
     double slope(const Closure& closure, double t, double u, int side) const;
 };

@@ -4,8 +4,13 @@
 
 #include <cstddef>
 #include <functional>
+#include <vector>
 
 namespace drumseg {
+
+class Closure;
+class SpeciesPath;
+struct Fill;
 
 struct Flow {
     double g = 1.0;                          // g* = g / (omega^2 L)
@@ -35,5 +40,15 @@ double layer_content(double v, double x);
 int velocity_ode(const Flow& flow, const std::function<double(double)>& u_of_x,
                  const double* x_sorted, double* v_out, std::size_t n, double rtol,
                  std::size_t* nfev);
+
+// v at the x (any order, v in the caller's order) when C depends on u (theta_r(u), mu(u),
+// MODEL.md section 5): u(x) between the species path's points as a cubic Hermite in t on each
+// half (hermite.hpp, with the exact slopes u - phi of pred7) from u(0) = u0, then velocity_ode.
+// symmetric: the erosion half is the deposition half's mirror image. Returns
+// STATUS_VELOCITY_UNDEFINED (v left NaN) where the closure breaks on a half, since v
+// integrates C(u) from x = -1 through it; else velocity_ode's status.
+int composition_dependent_velocity(const Flow& flow, SpeciesPath& path, const Closure& closure, double u0,
+                                   const Fill& fill, double Phi, bool symmetric, const std::vector<double>& x,
+                                   double rtol, std::vector<double>& v, std::size_t* nfev);
 
 }  // namespace drumseg
