@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "drumseg/chebyshev.hpp"
 #include "drumseg/label_exchange.hpp"
 #include "drumseg/numerics.hpp"
 #include "drumseg/status.hpp"
@@ -18,34 +19,6 @@ constexpr double NODE_RTOL_FACTOR = 1.0 / 16;
 constexpr double RTOL_MIN = 1e-11;
 
 std::atomic<std::size_t> total_evaluations{0};
-
-// Chebyshev coefficients of the values f_j at the Lobatto points s_j = cos(pi j / n).
-std::vector<double> lobatto_coefficients(const std::vector<double>& f) {
-    const std::size_t n = f.size() - 1;
-    std::vector<double> c(n + 1, 0.0);
-    for (std::size_t k = 0; k <= n; ++k) {
-        double sum = 0.0;
-        for (std::size_t j = 0; j <= n; ++j) {
-            const double w = (j == 0 || j == n) ? 0.5 : 1.0;
-            // cos(pi j k / n) with j k reduced mod 2n, so that the argument stays small
-            sum += w * f[j] * std::cos(M_PI * static_cast<double>((j * k) % (2 * n)) / static_cast<double>(n));
-        }
-        c[k] = 2.0 * sum / static_cast<double>(n);
-    }
-    c[0] *= 0.5;
-    c[n] *= 0.5;
-    return c;
-}
-
-double clenshaw(const std::vector<double>& c, double s) {
-    double b1 = 0.0, b2 = 0.0;
-    for (std::size_t k = c.size() - 1; k >= 1; --k) {
-        const double b0 = 2.0 * s * b1 - b2 + c[k];
-        b2 = b1;
-        b1 = b0;
-    }
-    return s * b1 - b2 + c[0];
-}
 
 }  // namespace
 
@@ -176,20 +149,10 @@ PhiInterpolant::PhiInterpolant(const Mixture& m, const SolveOptions& options, bo
             h[j] = v;
         }
         std::vector<double> c = lobatto_coefficients(h);
-        // Error estimate from the coefficients' last quarter, E = 2 sum_{k > 3n/4} |c_k| (the
-        // interpolation error is <= 2 sum_{k > n} |c_k|, and the last quarter bounds that sum
-        // while the coefficients fall by 10x per quarter, i.e. faster than k^-5.7). Accepted
-        // when E <= tol and the coefficients either fell by 10x from the third to the last
-        // quarter or were already below tol in both (the plateau of the nodes' own noise).
-        double third = 0.0, last = 0.0, third_max = 0.0, last_max = 0.0;
-        for (int k = n / 2 + 1; k <= n; ++k) {
-            const double a = std::fabs(c[k]);
-            if (k <= 3 * n / 4) third += a, third_max = std::fmax(third_max, a);
-            else last += a, last_max = std::fmax(last_max, a);
-        }
-        tail_ = 2.0 * last;
-        const bool decays = last_max <= 0.1 * third_max || 2.0 * (third + last) <= tol_h;
-        if (tail_ <= tol_h && decays) {
+        // Accepted by the coefficients' last quarter (chebyshev.hpp).
+        const ChebyshevTail tail = chebyshev_tail(c, tol_h);
+        tail_ = tail.estimate;
+        if (tail.accepted) {
             coef_ = std::move(c);
             usable_ = true;
             break;
