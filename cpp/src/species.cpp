@@ -66,19 +66,25 @@ double clamp_unit(double u) { return u > 0.0 ? (u < 1.0 ? u : 1.0) : 0.0; }
 // lose to cancellation when Phi -> 1 (p < 0 and general mixtures are not label-exchanged).
 bool beta_is_minority(double Phi) { return Phi > 0.5; }
 
+// The shell's quantities at t that this right-hand side needs: x for q (non-autonomous
+// closures) and for the bed weight away from half fill; e^{-t} for the weight.
+Shell shell_at(const Rhs& r, double t) {
+    const bool autonomous = r.closure->equal_amplification();
+    const bool need_x = r.fill && !r.fill->half();
+    Shell sh;
+    if (r.fill || (!autonomous && r.explicit_stepper)) sh.e = std::exp(-t);
+    if (need_x || !autonomous) shell_x(sh, t, !autonomous, r.side, r.explicit_stepper);
+    return sh;
+}
+
 // pred7 in t: du/dt = u - phi(u, x(t)); dM/dt = phi_min W e^{-t}/2 with phi_min = phi (Phi <= 1/2)
 // or 1 - phi; dM2/dt = (phi-Phi)^2 W e^{-t}/2.
 int species_rhs(double t, const double y[], double dydt[], void* params) {
     Rhs& r = *static_cast<Rhs*>(params);
     ++r.nfev;
     const double u = y[0];
-    const bool autonomous = r.closure->equal_amplification();
-    // x is needed by q (non-autonomous closures) and by the bed weight away from half fill.
-    const bool need_x = r.fill && !r.fill->half();
-    Shell sh;
-    if (r.fill || (!autonomous && r.explicit_stepper)) sh.e = std::exp(-t);
-    if (need_x || !autonomous) shell_x(sh, t, !autonomous, r.side, r.explicit_stepper);
-    const double q = autonomous ? 0.0 : sh.q;
+    const Shell sh = shell_at(r, t);
+    const double q = r.closure->equal_amplification() ? 0.0 : sh.q;
     // Beyond [0, 1] (a stage of a step overshooting a fixed point at 0 or 1) the right-hand
     // side is continued linearly from the boundary, so that it stays smooth and matches the
     // Jacobian: clamping would make u = 0 repelling for the implicit steppers.
@@ -118,12 +124,8 @@ int species_rhs(double t, const double y[], double dydt[], void* params) {
 int species_jac(double t, const double y[], double* dfdy, double dfdt[], void* params) {
     Rhs& r = *static_cast<Rhs*>(params);
     const double u = y[0];
-    const bool autonomous = r.closure->equal_amplification();
-    const bool need_x = r.fill && !r.fill->half();
-    Shell sh;
-    if (r.fill || (!autonomous && r.explicit_stepper)) sh.e = std::exp(-t);
-    if (need_x || !autonomous) shell_x(sh, t, !autonomous, r.side, r.explicit_stepper);
-    const double q = autonomous ? 0.0 : sh.q;
+    const Shell sh = shell_at(r, t);
+    const double q = r.closure->equal_amplification() ? 0.0 : sh.q;
     const ClosurePoint c = r.closure->at(clamp_unit(u), q, false);
     if (!c.exists || !std::isfinite(c.dphi_du)) {
         r.broke = !c.exists;
