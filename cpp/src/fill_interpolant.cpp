@@ -9,6 +9,7 @@
 
 #include "drumseg/chebyshev.hpp"
 #include "drumseg/gsl_errors.hpp"
+#include "drumseg/label_exchange.hpp"
 #include "drumseg/numerics.hpp"
 #include "drumseg/phi_interpolant.hpp"
 #include "drumseg/species.hpp"
@@ -166,24 +167,6 @@ NodeValues node_values(const NodeIntegrals& n, const Fill& fill) {
     v.index2 = bed_variance(M2, fill) / (Phi * Phi_c);
     v.ok = std::isfinite(v.F) && std::isfinite(v.r);
     return v;
-}
-
-// The per-point path's exchange of the species' labels (solver.cpp, labels_exchanged and
-// exchanges_labels, there in an anonymous namespace): for p = 0, and for percolation
-// (equal amplification, 0 < p < 700) with c_a' = c_b e^{-p} / c_a (in logs), c_b' = 1.
-// (The closed-form method of the surface scene does not exchange; this interpolant is an ODE
-// path, for which the exchange is exact: S, P, Q are symmetric in the labels.)
-Mixture labels_exchanged(const Mixture& m) {
-    const double c_ratio = m.p == 0.0 ? m.c_b : std::exp(std::log(m.c_b) - std::log(m.c_a) - m.p);
-    return Mixture{m.g_bb, m.g_ba, m.g_ab, m.g_aa, c_ratio, m.p == 0.0 ? m.c_a : 1.0, m.p, m.a};
-}
-
-bool exchanges_labels(const Mixture& m, const Closure& closure, double Phi) {
-    if (!(Phi > 0.5)) return false;
-    if (m.p == 0.0) return true;
-    if (!(closure.equal_amplification() && m.p > 0.0 && m.p < 700.0)) return false;
-    const double c = labels_exchanged(m).c_a;
-    return c >= DBL_MIN && c <= DBL_MAX;
 }
 
 }  // namespace
@@ -346,7 +329,9 @@ bool FillInterpolants::metrics(const Mixture& m, double Phi, double fill, const 
     if (make_fill(fill).half()) return false;  // (half fill: u0 = Phi, the Phi interpolant's case)
     const Closure closure(m);                   // validates
     if (!fill_interpolant_applies(closure)) return false;
-    if (exchanges_labels(m, closure, Phi)) {
+    // As the per-point ODE path (the closed form of the surface scene does not exchange; this
+    // interpolant is an ODE path, for which the exchange is exact).
+    if (exchanges_labels(m, closure, Phi, false)) {
         // As PointSolver::solve_exchanged: beta's point at 1 - Phi, mapped back.
         Metrics e;
         if (!get(labels_exchanged(m), fill, options.rtol, true, options.nmax).metrics(1.0 - Phi, &e)) return false;
