@@ -335,9 +335,10 @@ int add_velocity(const Flow& flow, const Point& pt, double u0, const std::vector
     } else {
         const int v_status = composition_dependent_velocity(flow, pt.path, pt.closure, u0, pt.fill, pt.Phi,
                                                             pt.symmetric, x, rtol, sol.v, &sol.nfev);
-        // Assigned, not combined, as before solve() was split: STATUS_VELOCITY_UNDEFINED replaces
-        // even a failure code of the profile or metrics.
-        status = v_status == STATUS_VELOCITY_UNDEFINED ? v_status : combine_status(status, v_status);
+        // Combined: a failure of the profile or the metrics stays a failure (until 2026-12-16 an
+        // undefined velocity replaced it, so a step-limit failure came back as the success 2
+        // with NaN metrics).
+        status = combine_status(status, v_status);
     }
     for (std::size_t k = 0; k < n; ++k) sol.R[k] = layer_content(sol.v[k], x[k]);
     return status;

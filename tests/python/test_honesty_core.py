@@ -296,3 +296,20 @@ def test_success_is_within_the_tolerance():
             assert bad.size == 0, (k, rtol, [(cols["p"][i], cols["Phi"][i], cols["fill"][i], r[k][i], ref[i])
                                              for i in bad[:3]])
     print("worst error / (rtol scale):", worst)
+
+
+@pytest.mark.parametrize("fill", [0.5, 0.3])
+@pytest.mark.parametrize("nmax", [10, 50])
+def test_undefined_velocity_does_not_hide_a_failure(fill, nmax):
+    # A composition-dependent flow on a size mixture whose closure breaks on the erosion half
+    # (v(x) undefined: status 2, a success) and a step limit that fails the profile: the point
+    # is a failure. Until 2026-12-16 the velocity's status 2 replaced the failure at half fill,
+    # so a success came back with NaN metrics.
+    import drumseg
+
+    m = drumseg.Mixture.size(theta=0.3)
+    flow = drumseg.Flow(g=9.81, theta_r=(0.6, 0.5), mu=(0.3, 0.2))
+    full = drumseg.solve(m, Phi=0.4, drum=drumseg.Drum(fill=fill), flow=flow, x=np.linspace(-0.9, 0.9, 7))
+    assert full.status == 2 and np.isfinite(full.index)  # the velocity undefined, the metrics fine
+    s = drumseg.solve(m, Phi=0.4, drum=drumseg.Drum(fill=fill), flow=flow, x=np.linspace(-0.9, 0.9, 7), nmax=nmax)
+    assert s.status < 0 and not s.success, (s.status, s.index)
