@@ -341,10 +341,10 @@ def main(argv=None):
     for r in results:
         f, s = r["full_2threads"], r["speedup_subgrid"]
         if not f:
-            print(f"{r['scene']:20s} {'-':>8s} {'-':>8s} {TARGETS[r['scene']]:6.0f}s {'-':>9s} {'-':>7s} {'-':>9s} "
+            print(f"{r['scene']:20s} {'-':>8s} {'-':>8s} {TARGETS[r['scene']]:6.3g}s {'-':>9s} {'-':>7s} {'-':>9s} "
                   f"{s['speedup']:7.2f} {r['nfev']['mean']:8.0f} {r['nfev']['cpu_ns_per_eval']:8.0f}")
             continue
-        print(f"{r['scene']:20s} {r['points']:8d} {f['median_wall']:7.2f}s {f['target_s']:6.0f}s "
+        print(f"{r['scene']:20s} {r['points']:8d} {f['median_wall']:7.2f}s {f['target_s']:6.3g}s "
               f"{f['points_per_s']:9.3g} {f['us_per_point']:7.2f} {f['cpu_us_per_point']:9.2f} "
               f"{s['speedup']:7.2f} {r['nfev']['mean']:8.0f} {r['nfev']['cpu_ns_per_eval']:8.0f} "
               f"{f['tracemalloc_peak_mb']:9.1f}MB {r['maxrss_mb_after']:5.0f}MB")
