@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import _thread
+import signal
 import threading
 import time
 
@@ -29,6 +30,15 @@ def _columns(n, fill=0.3):
 
 
 N_LONG = 20000  # far more than 1 s of work on two threads
+
+
+@pytest.fixture
+def python_sigint():
+    """Python's own SIGINT handler for the test: a shell without job control starts background
+    jobs with SIGINT ignored, and then interrupt_main() does nothing."""
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, old)
 
 
 @pytest.mark.parametrize("workers", [1, 2])
@@ -63,7 +73,7 @@ def test_uncancelled_token_changes_nothing():
 
 
 @pytest.mark.parametrize("workers", [1, 2])
-def test_ctrl_c_stops_a_batch(workers):
+def test_ctrl_c_stops_a_batch(workers, python_sigint):
     # interrupt_main() is what a SIGINT does to the main thread: the waiting core sees it
     # through PyErr_CheckSignals within its 50 ms slice.
     timer = threading.Timer(0.2, _thread.interrupt_main)

@@ -27,9 +27,15 @@ import drumseg
 BIG_MAP = ["map", "size", "--theta=-0.5:0.5:4000", "--Phi", "0.01:0.99:100", "--outputs", "index"]
 
 
+def _default_sigint():
+    # A shell without job control starts background jobs with SIGINT ignored, and a Python
+    # started so installs no KeyboardInterrupt handler: the child gets the default disposition.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(args, **kw):
     return subprocess.Popen([sys.executable, "-m", "drumseg", *args], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, **kw)
+                            stderr=subprocess.PIPE, preexec_fn=_default_sigint, **kw)
 
 
 class _Stderr:
@@ -72,13 +78,18 @@ def test_ctrl_c_stops_a_map_and_writes_nothing(tmp_path, workers, chunk):
     out = tmp_path / "m.nc"
     proc = _start([*BIG_MAP, "--workers", workers, "--chunk-size", chunk, "--out", str(out)])
     err = _Stderr(proc)
-    err.wait_for(b"pt/s")  # the progress bar (shown after 1 s of work): the map is running
-    time.sleep(0.5)
-    assert proc.poll() is None
-    t_signal = time.perf_counter()
-    proc.send_signal(signal.SIGINT)
-    t_stopped = err.wait_for(b"interrupted")
-    proc.wait(timeout=60)
+    try:
+        err.wait_for(b"pt/s")  # the progress bar (shown after 1 s of work): the map is running
+        time.sleep(0.5)
+        assert proc.poll() is None
+        t_signal = time.perf_counter()
+        proc.send_signal(signal.SIGINT)
+        t_stopped = err.wait_for(b"interrupted")
+        proc.wait(timeout=60)
+    finally:  # never leave the child running into the next test
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=30)
     text = err.text()
     assert proc.returncode == 130, text
     assert t_stopped - t_signal < 1.5, (t_stopped - t_signal, text)  # within about a second
