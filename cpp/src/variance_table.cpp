@@ -152,8 +152,8 @@ struct VarianceTable::Impl {
         return std::isfinite(n->d2L);
     }
 
-    // Nodes up to index j, with the interpolation check of every interval below the last one;
-    // false if they cannot be reached.
+    // Nodes up to index j (their intervals' interpolants are built later, when a point first
+    // falls in one; the tail beyond the last node at once); false if they cannot be reached.
     bool extend_to(std::size_t j) {
         while (nodes.size() <= j) {
             if (nodes_end) return false;
