@@ -1,58 +1,17 @@
 #include "drumseg/thick_newton.hpp"
 
-#include <Eigen/SparseCore>
-#include <Eigen/SparseLU>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 #include "drumseg/status.hpp"
+#include "drumseg/thick_jacobian.hpp"
 
 namespace drumseg {
 
-using SpMat = Eigen::SparseMatrix<double>;
-
 struct ThickNewton::Impl {
-    int nx = 0, neta = 0;
-    SpMat J;
-    std::vector<int> position;  // triplet k -> its slot in J.valuePtr() (duplicates share one)
-    std::vector<int> diagonal;  // row k -> the slot of J(k, k) (rows >= 1: every cell depends on itself)
-    Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> lu;
+    ThickJacobian jacobian;     // pattern, ordering and symbolic factorisation kept per grid size
     std::vector<Triplet> trial;
-
-    // The first assembly fixes the pattern and the symbolic factorisation; later ones only
-    // write values (the triplets come in the same order for every c and parameter point).
-    void load(const std::vector<Triplet>& t, const ThickGrid& g) {
-        const int n = static_cast<int>(g.cells());
-        if (g.nx != nx || g.neta != neta) {
-            nx = g.nx;
-            neta = g.neta;
-            std::vector<Eigen::Triplet<double>> e;
-            e.reserve(t.size());
-            for (const Triplet& x : t) e.emplace_back(x.row, x.col, 1.0);
-            J.resize(n, n);
-            J.setFromTriplets(e.begin(), e.end());
-            J.makeCompressed();
-            position.resize(t.size());
-            for (std::size_t k = 0; k < t.size(); ++k) {
-                const int* begin = J.innerIndexPtr() + J.outerIndexPtr()[t[k].col];
-                const int* end = J.innerIndexPtr() + J.outerIndexPtr()[t[k].col + 1];
-                position[k] = static_cast<int>(std::lower_bound(begin, end, t[k].row) - J.innerIndexPtr());
-            }
-            diagonal.assign(n, -1);
-            for (int k = 1; k < n; ++k) {
-                const int* begin = J.innerIndexPtr() + J.outerIndexPtr()[k];
-                const int* end = J.innerIndexPtr() + J.outerIndexPtr()[k + 1];
-                const int* at = std::lower_bound(begin, end, k);
-                if (at == end || *at != k) throw std::logic_error("thick layer: a cell's residual misses its own value");
-                diagonal[k] = static_cast<int>(at - J.innerIndexPtr());
-            }
-            lu.analyzePattern(J);
-        }
-        double* v = J.valuePtr();
-        std::fill(v, v + J.nonZeros(), 0.0);
-        for (std::size_t k = 0; k < t.size(); ++k) v[position[k]] += t[k].value;
-    }
 };
 
 ThickNewton::ThickNewton() : impl_(std::make_unique<Impl>()) {}
@@ -83,29 +42,6 @@ bool in_bounds(const std::vector<double>& v, double slack) {
 
 }  // namespace
 
-namespace {
-
-// Newton's step for (J + e_0 u^T) step = -R, J factorised (Sherman-Morrison: two solves with J).
-bool newton_step(Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>>& lu, const std::vector<double>& R,
-                 const std::vector<double>& u, Eigen::VectorXd& step) {
-    const int n = static_cast<int>(R.size());
-    Eigen::VectorXd rhs(n), e0 = Eigen::VectorXd::Zero(n);
-    for (int k = 0; k < n; ++k) rhs[k] = -R[k];
-    e0[0] = 1.0;
-    const Eigen::VectorXd y = lu.solve(rhs), z = lu.solve(e0);
-    double uy = 0.0, uz = 0.0;
-    for (int k = 0; k < n; ++k) {
-        uy += u[k] * y[k];
-        uz += u[k] * z[k];
-    }
-    const double denom = 1.0 + uz;
-    if (!(std::fabs(denom) > 1e-14 * (1.0 + std::fabs(uz)))) return false;
-    step = y - z * (uy / denom);
-    return step.allFinite();
-}
-
-}  // namespace
-
 ThickField ThickNewton::newton(const ThickGrid& grid, const ThickParams& params, const ThickNewtonOptions& opt,
                                const std::vector<double>& start) {
     Impl& w = *impl_;
@@ -118,7 +54,7 @@ ThickField ThickNewton::newton(const ThickGrid& grid, const ThickParams& params,
     std::vector<double> R(n), Rt(n), ct(n), dep_t(grid.nh), rest(n), rest_t(n);
     std::vector<Triplet> trip;
     residual.evaluate(f.c.data(), R.data(), f.c_dep.data(), &trip, rest.data());
-    w.load(trip, grid);
+    w.jacobian.load(trip, grid);
     f.residual = scaled_max(R, scale);
     Eigen::VectorXd step(n);
     // Converged: the scaled residual within tol, and the inventory row (linear but for the
@@ -130,8 +66,9 @@ ThickField ThickNewton::newton(const ThickGrid& grid, const ThickParams& params,
             f.status = STATUS_THICK_NEWTON;
             return f;
         }
-        w.lu.factorize(w.J);
-        if (w.lu.info() != Eigen::Success || !newton_step(w.lu, R, rest, step)) {
+        Eigen::VectorXd rhs(n);
+        for (int k = 0; k < n; ++k) rhs[k] = -R[k];
+        if (!w.jacobian.factorize() || !w.jacobian.solve_bordered(rhs, rest, step)) {
             f.status = STATUS_THICK_SINGULAR;
             return f;
         }
@@ -161,7 +98,7 @@ ThickField ThickNewton::newton(const ThickGrid& grid, const ThickParams& params,
         f.c_dep.swap(dep_t);
         R.swap(Rt);
         rest.swap(rest_t);
-        w.load(w.trial, grid);
+        w.jacobian.load(w.trial, grid);
         f.residual = scaled_max(R, scale);
         ++f.iterations;
     }

@@ -1,14 +1,7 @@
 // Newton's method for the thick layer's steady state (thick_residual.hpp), with the exact sparse
 // Jacobian in an Eigen::SparseMatrix and Eigen's SparseLU.
 //
-// Why SparseLU: the Jacobian is unsymmetric (upwind advection, the segregation flux), not
-// definite, and has two non-local parts (the bed rows coupling each column x < 0 to its mirror,
-// and the dense inventory row), so Cholesky/LDLT do not apply and an iterative solver would need a
-// preconditioner that copes with the dense row; SparseLU (supernodal, COLAMD column ordering,
-// partial pivoting) is Eigen's own direct solver for general square sparse systems, needs no
-// external library (UmfPack/SuperLU would), and splits into analyzePattern (ordering, symbolic
-// structure: done once per grid size, the pattern does not depend on the values) and
-// factorize (each Newton step).
+// The linear algebra (Eigen SparseLU, the unknowns' order, why that solver): thick_jacobian.hpp.
 #pragma once
 
 #include <memory>
