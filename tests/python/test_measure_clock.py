@@ -78,3 +78,37 @@ def test_dataset_input_needs_a_revolution_coordinate():
 def test_bad_input_names_the_parameter(kwargs, name):
     with pytest.raises(ValueError, match=name):
         clock(truth(REV), REV, **kwargs)
+
+
+def test_time_scale_recovers_a_known_stretch():
+    """The measured rise is the model's slowed by k = T / T_model: time_scale finds k within its errors."""
+    from drumseg.measurement.clock import time_scale
+
+    tm = np.linspace(0, 15, 1501)
+    im = -np.expm1(-tm / 0.3)  # the model: time constant 0.3 revolutions, so k = T / 0.3
+    exact = time_scale(truth(REV), tm, im, REV, steady_from=10.0, n_boot=20)
+    # noise-free: off only by the plateau window's own rise (e^-5 of it left at t = 10: the window's mean is
+    # 0.3 % short of the plateau, which stretches the normalised rise) and the model grid's interpolation
+    assert exact.k == pytest.approx(T / 0.3, rel=1e-2)
+    rng = np.random.default_rng(7)
+    for seed in range(3):
+        y = truth(REV) + ar1(rng, REV.size, 0.02, 0.5)
+        r = time_scale(y, tm, im, REV, steady_from=10.0, n_boot=60, seed=seed)
+        assert abs(r.k - T / 0.3) < 3.5 * r.k_err
+        assert 0 < r.k_err < 0.2 * r.k
+        assert r.chi2 / r.ndf == pytest.approx(1.0, abs=0.6)  # the stretched shape is the true one
+
+
+@pytest.mark.parametrize("kwargs, word", [
+    (dict(index_model=np.zeros(50)), "does not rise"),
+    (dict(revolution_model=np.linspace(1, 0, 50)), "revolution_model"),
+    (dict(bounds=(2.0, 1.0)), "bounds"),
+    (dict(n_boot=3), "n_boot"),
+])
+def test_time_scale_refusals_name_the_parameter(kwargs, word):
+    from drumseg.measurement.clock import time_scale
+
+    args = dict(revolution_model=np.linspace(0, 15, 50), index_model=-np.expm1(-np.linspace(0, 15, 50)))
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=word):
+        time_scale(truth(REV), args.pop("revolution_model"), args.pop("index_model"), REV, steady_from=10.0, **args)

@@ -14,6 +14,10 @@ bootstrap of residuals added to that fit (blocks keep the snapshots' correlation
 re-reading its own start, plateau and times; the error is the resamples' standard deviation. The
 residuals resampled are the plateau's (the series minus its mean over the steady window, where the
 truth is flat): residuals about the monotone fit would understate the noise, which the fit follows.
+
+:func:`time_scale` is issue 19's fallback when a model's predicted approach misses the measured one:
+the model's rise stretched in time by one factor k, fitted to the measured rise (both normalised
+from their start to their plateau), with the same block bootstrap for k's error.
 """
 
 from __future__ import annotations
@@ -24,7 +28,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-__all__ = ["rise_times", "clock", "ClockResult", "FRACTIONS"]
+__all__ = ["rise_times", "clock", "ClockResult", "FRACTIONS", "time_scale", "TimeScaleResult"]
 
 #: The fractions of the rise and their names: 50 %, 63 % (1 - 1/e, one time constant), 90 %.
 FRACTIONS = {"t50": 0.5, "t63": 1.0 - math.exp(-1.0), "t90": 0.9}
@@ -188,3 +192,104 @@ def clock(data, revolution: Optional[Sequence[float]] = None, *, steady_from: fl
     return ClockResult(t50=times["t50"], t63=times["t63"], t90=times["t90"], t50_err=err[0], t63_err=err[1],
                        t90_err=err[2], start=float(y[0]), plateau=plateau, plateau_err=float(np.std(plateaus, ddof=1)),
                        steady_from=float(steady_from), n_boot=n_boot, block=block, note=note, samples=samples)
+
+
+@dataclass(frozen=True)
+class TimeScaleResult:
+    """The factor k by which a model's approach must be slowed to follow a measured one (t_measured = k t_model)."""
+
+    k: float
+    k_err: float
+    chi2: float          # sum of squares of the normalised rise, in units of the plateau's variance
+    ndf: int             # snapshots - 1
+    noise: float         # the plateau's standard deviation, normalised by the rise
+    n_boot: int
+    block: int
+
+    def as_dict(self) -> dict:
+        return {k: getattr(self, k) for k in ("k", "k_err", "chi2", "ndf", "noise", "n_boot", "block")}
+
+
+def _normalised_model(revolution_model, index_model):
+    """The model's rise from its start (index at 0) to its plateau (its last index), as a function of t."""
+    tm = np.asarray(revolution_model, dtype=np.float64)
+    im = np.asarray(index_model, dtype=np.float64)
+    if tm.ndim != 1 or tm.shape != im.shape or tm.size < 3 or not np.all(np.isfinite(im)):
+        raise ValueError("revolution_model and index_model must be 1-D finite arrays of equal length >= 3")
+    if np.any(np.diff(tm) <= 0):
+        raise ValueError("revolution_model must increase")
+    rise = im[-1] - im[0]
+    if not rise != 0:
+        raise ValueError("index_model does not rise (its last value equals its first): no time scale to fit")
+    z = (im - im[0]) / rise
+    # beyond the model's run: its plateau (1)
+    return lambda t: np.interp(t, tm, z, right=1.0)
+
+
+def _best_k(t, z, model, bounds, scan=81):
+    """k minimising the sum of squares of z - m(t / k) (z: the measured rise normalised, m: the model's)."""
+    from scipy.optimize import minimize_scalar
+
+    def cost(lk):
+        r = z - model(t / math.exp(lk))
+        return float(r @ r)
+
+    # a scan first (the cost is not convex in k far from the optimum), then Brent's in the best cell
+    grid = np.linspace(math.log(bounds[0]), math.log(bounds[1]), scan)
+    j = int(np.argmin([cost(g) for g in grid]))
+    lo, hi = grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)]
+    r = minimize_scalar(cost, bounds=(lo, hi), method="bounded", options={"xatol": 1e-9})
+    return math.exp(r.x), r.fun
+
+
+def _normalise(y, steady):
+    """The rise from the start (snapshot 0, the finite sample's floor: docs/evolve.md) to the plateau's mean, as 0 -> 1."""
+    rise = float(np.mean(y[steady])) - y[0]
+    if not rise != 0:
+        raise ValueError("the measured series does not rise (its plateau equals its start): no time scale to fit")
+    return (y - y[0]) / rise
+
+
+def time_scale(data, revolution_model, index_model, revolution: Optional[Sequence[float]] = None, *,
+               steady_from: float = 7.0, n_boot: int = 500, block: Optional[int] = None, seed: int = 0,
+               bounds=(0.01, 100.0)) -> TimeScaleResult:
+    """Fit the one factor k with which the model's approach follows the measured one, t_measured = k t_model.
+
+    Both rises are normalised from their start to their plateau, read as :func:`clock` reads them (the
+    measured: snapshot 0 and the mean over the steady window; the model: its first and last index), so k
+    is the only parameter: it minimises the sum of squares of the measured normalised rise minus the
+    model's at t / k. Its error is the standard deviation of k over a moving-block bootstrap (the
+    plateau's residuals, blocks of about a revolution, added to the fitted curve, each resample
+    normalised again from its own start and plateau, as :func:`clock` does). ``chi2`` is the sum of
+    squares in units of the plateau's variance, to say how well the stretched shape follows the measured
+    one (ndf = snapshots - 1). Shown on synthetic series (bench/time_scale_coverage.py): the interval
+    covers the true k about as often as a 68 % interval should, with a small bias towards low k.
+    """
+    t, y = _series_from(data, revolution)
+    model = _normalised_model(revolution_model, index_model)
+    steady = t >= steady_from
+    if steady.sum() < 3 or (~steady).sum() < 2:
+        raise ValueError(f"steady_from must leave >= 2 snapshots of rise and >= 3 of plateau, got {steady_from!r}")
+    n_boot = int(n_boot)
+    if n_boot < 10:
+        raise ValueError(f"n_boot must be an integer >= 10, got {n_boot!r}")
+    if not (len(bounds) == 2 and 0 < bounds[0] < bounds[1] < math.inf):
+        raise ValueError(f"bounds must be (low, high) with 0 < low < high, got {bounds!r}")
+    z = _normalise(y, steady)
+    k, cost = _best_k(t, z, model, bounds)
+    pool = z[steady] - float(np.mean(z[steady]))
+    noise = float(np.std(pool, ddof=1))
+    per_rev = 1.0 / float(np.median(np.diff(t)))
+    block = max(5, int(round(per_rev))) if block is None else int(block)
+    if not 1 <= block <= pool.size:
+        raise ValueError(f"block must be an integer in [1, {pool.size}] (the plateau's snapshots), got {block!r}")
+    fitted = model(t / k)
+    rng = np.random.default_rng(seed)
+    starts = np.arange(pool.size - block + 1)
+    near = (max(bounds[0], k / 4.0), min(bounds[1], k * 4.0))  # the resamples' k lie near the fit's
+    ks = np.empty(n_boot)
+    for i in range(n_boot):
+        idx = np.concatenate([np.arange(s, s + block) for s in rng.choice(starts, y.size // block + 1)])[:y.size]
+        ks[i] = _best_k(t, _normalise(fitted + pool[idx], steady), model, near, scan=25)[0]
+    return TimeScaleResult(k=k, k_err=float(np.std(ks, ddof=1)), chi2=cost / noise ** 2, ndf=int(t.size - 1),
+                           noise=noise, n_boot=n_boot, block=block)
