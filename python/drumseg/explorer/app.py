@@ -5,7 +5,9 @@ One :class:`Explorer` per browser session, drawing its :class:`~drumseg.explorer
 session's point (:func:`drumseg.explorer.state.evaluate`: one solve for the profiles, one for
 the rings) and redraws every view, the sliders included, from the session; the map runs in a
 thread (:class:`~drumseg.explorer.mapjob.MapJob`) polled by a periodic callback; the Fit button
-calls ``drumseg.fit`` (fitjob.py) and moves the point only when the fit succeeded.
+calls ``drumseg.fit`` (fitjob.py) and moves the point only when the fit succeeded. The Time tab
+runs ``drumseg.evolve`` of the point (timejob.py) while it is shown: again after every move of
+the point, in a thread the page waits for briefly and polls after that.
 """
 
 from __future__ import annotations
@@ -21,14 +23,19 @@ from typing import Dict, Optional
 import panel as pn
 from bokeh.events import Tap
 
-from . import fitjob, picture, state, upload
+from . import fitjob, picture, state, timejob, upload
 from .session import Session
-from .views import DrumView, MapView, ProfileView
+from .views import DrumView, MapView, ProfileView, TimeView
 
 __all__ = ["Explorer", "serve"]
 
-#: Poll period of a running map (ms).
+#: Poll period of a running map or transient (ms).
 _POLL_MS = 150
+#: How long a move waits for its transient before the page answers and polls for it (s): a
+#: thin-layer scene's takes milliseconds and is drawn with the move, a slower one in the thread.
+_TIME_WAIT_S = 0.2
+#: The tabs, in their order on the page.
+_TABS = ("Point", "Time", "Map", "Measured profile & fit")
 
 
 def _tagged(id_: str, text: str, pre: bool = False) -> str:
@@ -55,6 +62,7 @@ class Explorer:
     def __init__(self, scene: str = "surface"):
         self.session = Session(scene)
         self._poll = None
+        self._time_poll = None
         self._syncing = False  # set while the code moves the sliders (map click, fit, scene)
         self._map_whole = False  # the current map is on the page whole (its job had ended when drawn)
         self.last_update_ms = math.nan
@@ -62,6 +70,7 @@ class Explorer:
         self._make_point_widgets(scene)
         self._make_map_widgets()
         self._make_fit_widgets()
+        self._make_time_widgets()
         self.downloads = pn.Row(
             pn.widgets.FileDownload(callback=self._export_json, filename="drumseg_point.json", label="point (JSON)"),
             pn.widgets.FileDownload(callback=self._export_csv, filename="drumseg_profile.csv", label="profile (CSV)"),
@@ -85,6 +94,9 @@ class Explorer:
         self.phi_view = ProfileView("phi_alpha")
         self.map_view = MapView()
         self.map_view.figure.on_event(Tap, self._on_map_tap)
+        self.time_view = TimeView()
+        self.time_drum_view = DrumView(name="time_drum_figure",
+                                       title="bed phi_alpha by streamline at the slider's revolution")
 
     def _make_point_widgets(self, scene: str) -> None:
         self.scene_select = _widget(pn.widgets.Select, "scene", options=list(state.scenes()), value=scene,
@@ -125,18 +137,38 @@ class Explorer:
         self.fit_text = pn.pane.HTML(_tagged("fit-text", "" if fitjob.fit_available() else fitjob.NOT_AVAILABLE),
                                      css_classes=["fit-result"], width=500)
 
+    def _make_time_widgets(self) -> None:
+        s = self.session
+        self.time_revolutions = _widget(pn.widgets.IntSlider, "revolutions", start=1,
+                                        end=int(timejob.MAX_REVOLUTIONS), step=1, value=int(s.time_revolutions),
+                                        css_classes=["slider-revolutions"], width=330)
+        self.time_revolutions.param.watch(self._on_time_revolutions, "value")
+        self.time_slider = _widget(pn.widgets.FloatSlider, "drum at revolution", start=0.0,
+                                   end=s.time_revolutions, step=1.0 / timejob.OUTPUTS_PER_REVOLUTION,
+                                   value=s.time_at, css_classes=["slider-time"], width=330, format="0[.]00")
+        self.time_slider.param.watch(self._on_time_at, "value")
+        self.time_frame_text = pn.pane.HTML(_tagged("time-frame", ""), css_classes=["time-frame"], width=400)
+        self.time_text = pn.pane.HTML(_tagged("time-text", "shown when this tab is open"),
+                                      css_classes=["time-status"], width=400)
+
     def _layout(self):
         # widths that fit a 1280-pixel window: side 360, the drum ~430, the profiles ~420 (legends below)
         point_tab = pn.Row(pn.pane.Bokeh(self.drum_view.figure),
                            pn.Column(pn.pane.Bokeh(self.u_view.figure), pn.pane.Bokeh(self.phi_view.figure)))
         map_tab = pn.Row(pn.Column(self.map_x, self.map_y, self.map_n, self.map_around, self.map_button,
                                    self.map_progress, self.map_text), pn.pane.Bokeh(self.map_view.figure))
+        time_tab = pn.Row(pn.Column(pn.pane.Bokeh(self.time_view.figure), self.time_revolutions, self.time_slider,
+                                    self.time_frame_text, self.time_text),
+                          pn.pane.Bokeh(self.time_drum_view.figure))
         fit_tab = pn.Column(self.file_input, self.refused_input, self.profile_text, self.free_select,
                             self.fit_button, self.fit_text)
         side = pn.Column("## drumseg explore", self.scene_select, self.slider_box, self.range_pane,
                          self.printed_toggle, self.printed_note, self.metrics_pane, self.status_pane,
                          self.downloads, width=360)
-        return pn.Row(side, pn.Tabs(("Point", point_tab), ("Map", map_tab), ("Measured profile & fit", fit_tab)))
+        tabs = {"Point": point_tab, "Time": time_tab, "Map": map_tab, "Measured profile & fit": fit_tab}
+        self.tabs = pn.Tabs(*((name, tabs[name]) for name in _TABS))
+        self.tabs.param.watch(lambda event: self._refresh_time(), "active")
+        return pn.Row(side, self.tabs)
 
     def _slider(self, name: str) -> pn.widgets.FloatSlider:
         """The one slider of parameter ``name`` (made once, kept across scenes: one widget per name)."""
@@ -183,6 +215,7 @@ class Explorer:
             note = self.result.curves_note or ("; ".join(c.label for c in self.result.curves))
             self.printed_note.object = html.escape(f"closed forms: {note}")
             self._mark_map()
+        self._refresh_time()
         self.last_update_ms = 1e3 * (time.perf_counter() - t0)
 
     def _metrics_html(self) -> str:
@@ -286,6 +319,83 @@ class Explorer:
     def _clip(self, name: str, v: float) -> float:
         w = self.session.windows[name]
         return min(max(float(v), w.start), w.end)
+
+    # ---------------------------------------------------------------- the time tab
+    @property
+    def time_shown(self) -> bool:
+        """The Time tab is the one open (a transient is computed only for it)."""
+        return getattr(self, "tabs", None) is not None and self.tabs.active == _TABS.index("Time")
+
+    def _refresh_time(self) -> None:
+        """With the Time tab open: start the point's transient unless it has one, then draw."""
+        if not self.time_shown:
+            return
+        job = self.session.current_time()
+        if job is None:
+            try:
+                job = self.session.start_time()
+            except ValueError as exc:   # a length the spec refuses: the reason, on the page
+                self.time_text.object = _tagged("time-text", str(exc))
+                return
+            job.join(_TIME_WAIT_S)
+        self.draw_time()
+        if not job.finished and self._time_poll is None and pn.state.curdoc is not None \
+                and pn.state.curdoc.session_context is not None:
+            self._time_poll = pn.state.add_periodic_callback(self.poll_time, period=_POLL_MS)
+
+    def poll_time(self) -> None:
+        """Draw the current transient once it has finished (a stale one is never drawn); then stop."""
+        job = self.session.current_time()
+        if job is None or job.finished:
+            self.draw_time()
+            if self._time_poll is not None:
+                self._time_poll.stop()
+                self._time_poll = None
+
+    def draw_time(self) -> None:
+        """The Time tab from the session: the index curve, the slider's range, the drum at its revolution."""
+        job = self.session.current_time()
+        ds = job.result if job is not None and job.finished else None
+        with pn.io.hold():
+            self.time_view.show(ds)
+            ok = ds is not None and bool(ds.attrs.get("success", 1))
+            colour = "#1b5e20" if ok else "#b71c1c" if job is not None and job.finished else "#555555"
+            self.time_text.object = (f"<div id='time-text' style='color:{colour}'>"
+                                     f"{html.escape(timejob.status_text(job))}</div>")
+            if ds is not None:
+                self._syncing = True
+                try:
+                    end = float(job.spec.revolutions)
+                    self.time_slider.param.update(end=end, value=min(self.time_slider.value, end))
+                finally:
+                    self._syncing = False
+            self._draw_time_frame()
+
+    def _draw_time_frame(self) -> None:
+        fr = self.session.time_frame()
+        self.time_view.mark(fr)
+        if fr is None:
+            self.time_drum_view.update(state.PointResult(self.point, ok=False))
+            self.time_frame_text.object = _tagged("time-frame", "")
+            return
+        self._syncing = True
+        try:
+            self.time_slider.value = fr.revolution
+        finally:
+            self._syncing = False
+        self.time_drum_view.update(fr.picture)
+        self.time_frame_text.object = _tagged("time-frame", timejob.frame_text(fr))
+
+    def _on_time_revolutions(self, event) -> None:
+        self.session.set_time_revolutions(event.new)
+        self._refresh_time()
+
+    def _on_time_at(self, event) -> None:
+        if self._syncing:
+            return
+        self.session.set_time_at(event.new)
+        with pn.io.hold():
+            self._draw_time_frame()
 
     # ---------------------------------------------------------------- measured profile and fit
     def _on_file(self, event) -> None:

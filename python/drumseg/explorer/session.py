@@ -11,7 +11,12 @@ sliders, the metrics and the pictures cannot show different points:
   (:meth:`Session.range_note`), it is never clipped;
 - a fit moves the point only when it succeeded (:meth:`Session.apply_fit`);
 - a map belongs to the scene it was started in: a scene switch cancels and drops it, so
-  :meth:`Session.current_map` never hands it out, even when its thread finishes afterwards.
+  :meth:`Session.current_map` never hands it out, even when its thread finishes afterwards;
+- a transient (the time tab: :func:`drumseg.evolve`, timejob.py) belongs to the point and the
+  length it was started for: a move of the point or a new length makes it stale, and
+  :meth:`Session.current_time` never hands a stale one out, even when it finishes afterwards.
+  Its length (``time_revolutions``) and the picture slider's revolution (``time_at``) are kept
+  here too, across moves of the point.
 
 The scenes, their parameters and the sliders' windows come from the registry
 (:func:`drumseg.explorer.state.slider_spec`), so a scene added there appears here unchanged.
@@ -22,8 +27,9 @@ from __future__ import annotations
 
 from typing import Dict, Optional, Sequence, Tuple
 
-from . import fitjob, state
+from . import fitjob, state, timejob
 from .mapjob import MapJob, MapSpec, map_params
+from .timejob import TimeFrame, TimeJob, TimeSpec
 
 __all__ = ["Session"]
 
@@ -42,12 +48,20 @@ class Session:
         The measured profile loaded.
     fit : fitjob.FitOutcome or None
         The last fit.
+    time_revolutions : float
+        The time tab's run length (revolutions).
+    time_at : float
+        The revolution the time tab's drum picture is asked at (shown at the nearest output time).
     """
 
     def __init__(self, scene: str = "surface"):
         self.profile = None
         self.fit: Optional[fitjob.FitOutcome] = None
         self._map: Optional[MapJob] = None
+        self._time: Optional[TimeJob] = None       # the current point's transient
+        self._time_last: Optional[TimeJob] = None  # the last one started (the next waits for it)
+        self.time_revolutions = timejob.DEFAULT_REVOLUTIONS
+        self.time_at = timejob.DEFAULT_AT
         self._reset(scene)
 
     # ---------------------------------------------------------------- the point
@@ -68,6 +82,7 @@ class Session:
         self.point = point
         self.windows = {k: state.widened(w, point.value(k)) for k, w in self.windows.items()}
         self.result = state.evaluate(point)
+        self._drop_stale_time()
         return self.result
 
     def move(self, **values: float) -> state.PointResult:
@@ -79,6 +94,7 @@ class Session:
         self.cancel_map()
         self._map = None
         self._reset(scene)
+        self._drop_stale_time()
 
     def range_note(self) -> str:
         """The point's values outside their sliders' usual windows, and the widened ranges ("" if none).
@@ -122,6 +138,49 @@ class Session:
             return ""
         held = ", ".join(f"{k} = {job.spec.point.value(k):g}" for k in off)
         return f"this map holds {held}; the point has moved off it (compute the map again)"
+
+    # ---------------------------------------------------------------- the time tab
+    def start_time(self) -> TimeJob:
+        """Start the transient of the point over ``time_revolutions``; it waits for the one started
+        before (one evolve at a time), which is superseded: it will not start if it has not."""
+        spec = TimeSpec(self.point, self.time_revolutions)
+        if self._time_last is not None:
+            self._time_last.cancel()
+        self._time = self._time_last = TimeJob(spec, after=self._time_last).start()
+        return self._time
+
+    def current_time(self) -> Optional[TimeJob]:
+        """The transient to show: the last one started, if it is of the point and length as they are now."""
+        job = self._time
+        if job is None or job.spec != TimeSpec(self.point, self.time_revolutions):
+            return None
+        return job
+
+    def _drop_stale_time(self) -> None:
+        """A transient of another point or length is cancelled and dropped (never shown again, even
+        when the point comes back to it: it may have been superseded before it ran)."""
+        if self._time is not None and self.current_time() is None:
+            self._time.cancel()
+            self._time = None
+
+    def set_time_revolutions(self, revolutions: float) -> None:
+        """A new run length (ValueError outside (0, MAX_REVOLUTIONS]); the current run becomes stale."""
+        TimeSpec(self.point, revolutions)          # checks the value
+        self.time_revolutions = float(revolutions)
+        self.time_at = min(self.time_at, self.time_revolutions)
+        self._drop_stale_time()
+
+    def set_time_at(self, revolution: float) -> float:
+        """Ask for the picture at ``revolution`` (clipped to the run); the value kept."""
+        self.time_at = min(max(float(revolution), 0.0), self.time_revolutions)
+        return self.time_at
+
+    def time_frame(self) -> Optional[TimeFrame]:
+        """The drum at ``time_at`` of the current transient (None while there is no result)."""
+        job = self.current_time()
+        if job is None or not job.finished or job.result is None:
+            return None
+        return timejob.frame(job.result, self.result, self.time_at)
 
     # ---------------------------------------------------------------- the measured profile and the fit
     def load_profile(self, path, name: Optional[str] = None):

@@ -1,4 +1,4 @@
-"""The page's bokeh figures: the drum cross-section, the u and phi profiles, the map.
+"""The page's bokeh figures: the drum cross-section, the u and phi profiles, the map, the index in time.
 
 Each figure keeps its ColumnDataSources; ``update(result)`` replaces their data with
 :mod:`drumseg.explorer.shapes` of a new point, so a slider move only sends numbers.
@@ -11,10 +11,10 @@ from bokeh.models import ColorBar, ColumnDataSource, HoverTool, Legend, LinearCo
 from bokeh.palettes import Viridis256
 from bokeh.plotting import figure
 
-from . import shapes
+from . import shapes, timejob
 from .state import PointResult
 
-__all__ = ["DrumView", "ProfileView", "MapView", "colour_mapper"]
+__all__ = ["DrumView", "ProfileView", "MapView", "TimeView", "colour_mapper"]
 
 _NAN_GREY = "#cccccc"
 _BAND_GREY = "#b8b8b8"
@@ -46,7 +46,10 @@ class DrumView:
     """The cross-section coloured by bed composition per streamline, with the flowing layer,
     the dead core (dashed outline) and the validity band (hatched)."""
 
-    def __init__(self):
+    #: The point tab's title; the time tab's drum names its own (its colours are of one revolution).
+    TITLE = "bed phi_alpha by streamline, flowing layer u_alpha"
+
+    def __init__(self, name: str = "drum_figure", title: str = TITLE):
         self.mapper = colour_mapper()
         self._key = None  # geometry of the outlines on the page (shapes.geometry_key)
         self.bed = ColumnDataSource(dict(shapes.EMPTY_PATCHES))
@@ -58,9 +61,8 @@ class DrumView:
         self.chord = ColumnDataSource({"x": [], "y": []})
         # equal frame width and height over equal ranges: circles stay circles
         # (the wall's radius 1/sin(beta) stays below 1.4 for fill in [0.05, 0.95])
-        f = figure(frame_width=340, frame_height=340, tools="pan,wheel_zoom,reset,save",
-                   title="bed phi_alpha by streamline, flowing layer u_alpha",
-                   x_range=Range1d(-1.6, 1.6), y_range=Range1d(-1.6, 1.6), name="drum_figure")
+        f = figure(frame_width=340, frame_height=340, tools="pan,wheel_zoom,reset,save", title=title,
+                   x_range=Range1d(-1.6, 1.6), y_range=Range1d(-1.6, 1.6), name=name)
         f.add_layout(Legend(label_text_font_size="8pt"), "below")
         f.grid.visible = False
         fill = {"field": "value", "transform": self.mapper}
@@ -186,3 +188,50 @@ class MapView:
 
     def mark(self, x: float, y: float) -> None:
         self.marker.data = {"x": [x], "y": [y]}
+
+
+class TimeView:
+    """The index against revolutions (drumseg.evolve from the uniform start), the steady index
+    dashed, the rise times t50/t63/t90 marked, the picture slider's revolution as a red dot.
+
+    Renderers in this order (the browser tests read them by number): 0 the index, 1 the steady
+    index, 2 the rise times' drop lines, 3 their dots, 4 their labels, 5 the slider's dot.
+    """
+
+    def __init__(self):
+        self.line = ColumnDataSource({"revolution": [], "index": []})
+        self.steady = ColumnDataSource({"x": [], "y": []})
+        self.rise = ColumnDataSource({"t": [], "index": [], "zero": [], "label": []})
+        self.at = ColumnDataSource({"revolution": [], "index": []})
+        f = figure(frame_width=330, frame_height=230, tools="pan,wheel_zoom,reset,save", name="time_figure",
+                   title="segregation index from a mixed start", toolbar_location="above")
+        f.add_layout(Legend(label_text_font_size="8pt", ncols=2, padding=2, spacing=0, margin=4), "below")
+        f.xaxis.axis_label = "revolutions"
+        f.yaxis.axis_label = "index"
+        f.line("revolution", "index", source=self.line, line_width=2, legend_label="drumseg.evolve")
+        f.line("x", "y", source=self.steady, line_dash="dashed", color="black", legend_label="steady")
+        f.segment("t", "zero", "t", "index", source=self.rise, color="#d62728", line_dash="dotted")
+        f.scatter("t", "index", source=self.rise, color="#d62728", size=6, legend_label="t50, t63, t90")
+        f.text("t", "index", text="label", source=self.rise, text_font_size="8pt", x_offset=4, y_offset=-2)
+        f.scatter("revolution", "index", source=self.at, color="red", size=10, marker="circle",
+                  legend_label="the drum's revolution")
+        f.add_tools(HoverTool(tooltips=[("revolution", "@revolution{0.00}"), ("index", "@index{0.0000}")],
+                              renderers=[f.renderers[0]]))
+        self.figure = f
+
+    def show(self, ds) -> None:
+        """Draw a transient (``None``: clear)."""
+        s = timejob.series(ds)
+        self.line.data = {"revolution": s["revolution"], "index": s["index"]}
+        steady = timejob.steady_index(ds)
+        self.steady.data = ({"x": [s["revolution"][0], s["revolution"][-1]], "y": [steady, steady]}
+                            if np.isfinite(steady) and s["revolution"].size else {"x": [], "y": []})
+        m = timejob.marks(ds)
+        self.rise.data = {"t": m["t"], "index": m["index"], "zero": [0.0] * len(m["t"]), "label": m["label"]}
+        if ds is None:
+            self.at.data = {"revolution": [], "index": []}
+
+    def mark(self, fr) -> None:
+        """The picture slider's revolution on the curve (``None``: no dot)."""
+        self.at.data = {"revolution": [], "index": []} if fr is None else {"revolution": [fr.revolution],
+                                                                            "index": [fr.index]}
