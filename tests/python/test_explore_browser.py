@@ -161,6 +161,48 @@ def test_map_in_the_background_and_click_to_move(page):
     assert marker == [s]
 
 
+def test_time_tab_index_and_drum_at_a_revolution(page):
+    """The Time tab: the index curve is drumseg.evolve's at the sliders' point, and the drum slider
+    (moved by keyboard) shows evolve's revolution, index and bed there."""
+    _start(page, "surface")
+    web.set_model_value(page, "fill", 0.3)           # below half fill: a rise over more than half a turn
+    web.until(lambda: web.model_value(page, "fill") == 0.3, 10, "fill = 0.3")
+    web.select_tab(page, "Time")
+    try:
+        web.wait_for(page, "const e = window.deep(document, '#time-text');"
+                     " return e && e.textContent.includes('t63');", 60)
+        point = state.Point("surface", {k: web.model_value(page, k) for k in state.scene_params("surface")},
+                            web.model_value(page, "Phi"), web.model_value(page, "fill"))
+        revolutions = web.model_value(page, "revolutions")
+        ref = drumseg.evolve(point.mixture(), point.Phi, drum=drumseg.Drum(point.fill), revolutions=revolutions,
+                             n_out=int(round(20 * revolutions)) + 1)   # 20 outputs per revolution (docs)
+        web.until(lambda: len(web.source_data(page, "time_figure", 0, "index")) == ref.sizes["revolution"], 20,
+                  "the index curve")
+        np.testing.assert_array_equal(web.source_data(page, "time_figure", 0, "index"), ref["index"].values)
+        assert f"t63 = {float(ref.t63):.4g}" in web.text(page, "#time-text")
+        frame = lambda: web.text(page, "#time-frame") or ""   # noqa: E731
+        web.set_model_value(page, "drum at revolution", 0.1)
+        web.until(lambda: frame().startswith("revolution 0.1"), 20, "the drum at 0.1 revolution")
+        handle = web.slider_handle(page, "time")
+        for _ in range(2):                             # two keyboard steps of 0.05 revolution
+            handle.send_keys(Keys.ARROW_RIGHT)
+        row = int(np.argmin(np.abs(ref["revolution"].values - 0.2)))
+        want = f"revolution {float(ref.revolution[row])!r}: index {float(ref['index'][row])!r}"
+        try:
+            web.until(lambda: frame() == want, 20, "the drum at 0.2 revolution")
+        except TimeoutError:
+            pass
+        assert frame() == want
+        assert web.model_value(page, "drum at revolution") == pytest.approx(0.2, abs=1e-12)
+        # the rings, drawn outermost first, are evolve's bed cells at that revolution
+        sec = state.evaluate(point).section
+        cells = np.searchsorted(ref["x_edge"].values, 0.5 * (sec.x_edges[1:] + sec.x_edges[:-1]), side="right") - 1
+        np.testing.assert_array_equal(web.source_data(page, "time_drum_figure", 0, "value"),
+                                      ref["phi_alpha"].values[row][cells][::-1])
+    finally:
+        web.select_tab(page, "Point")
+
+
 # ------------------------------------------------------------ measured profile and fit
 #: The truth of the synthetic profile: p beyond the p slider's usual range [-10, 10], so the fit
 #: must widen the slider (a clipped slider would show p = 10 beside the metrics of p = 14.27).
@@ -243,7 +285,7 @@ def test_layout_fits_the_window(page, width):
     """No figure reaches beyond the window, on any tab (at 1400 pixels the profiles were cut off)."""
     page.set_window_size(width, 1000)
     try:
-        for tab in ("Point", "Map", "Measured profile & fit"):
+        for tab in ("Point", "Time", "Map", "Measured profile & fit"):
             web.select_tab(page, tab)
             web.until(lambda: web.overflow(page)["right"] > 0, 10, f"the figures of tab {tab!r}")
             o = web.overflow(page)
