@@ -7,12 +7,12 @@ the page polls it. Every point is the same C++ point solver as :func:`drumseg.so
 
 from __future__ import annotations
 
-import threading
 from dataclasses import dataclass
 from typing import Dict, Optional, Tuple
 
 import numpy as np
 
+from .background import BackgroundJob
 from .state import Point, scene_params, slider_spec
 
 __all__ = ["MapSpec", "MapJob", "axis_values", "map_params"]
@@ -79,7 +79,7 @@ def axis_values(name: str, n: int, centre: Optional[float] = None,
     return np.linspace(lo, hi, int(n))
 
 
-class MapJob:
+class MapJob(BackgroundJob):
     """One map computed in a background thread.
 
     Attributes
@@ -100,33 +100,16 @@ class MapJob:
     #: Rows computed per sweep call (the unit of progress and cancelling).
     ROWS_PER_CALL = 5
 
+    THREAD_NAME = "drumseg-explore-map"
+
     def __init__(self, spec: MapSpec):
+        super().__init__()
         self.spec = spec
         self.x, self.y = spec.axis(spec.xname), spec.axis(spec.yname)
         self.index = np.full((self.y.size, self.x.size), np.nan)
         self.status = np.full((self.y.size, self.x.size), -99, dtype=np.int32)
         self.done = 0
         self.total = self.index.size
-        self.error = ""
-        self._cancel = threading.Event()
-        self._thread: Optional[threading.Thread] = None
-
-    @property
-    def finished(self) -> bool:
-        """The thread has ended (all done, failed or cancelled)."""
-        return self._thread is not None and not self._thread.is_alive()
-
-    def start(self) -> "MapJob":
-        self._thread = threading.Thread(target=self._run, name="drumseg-explore-map", daemon=True)
-        self._thread.start()
-        return self
-
-    def cancel(self) -> None:
-        self._cancel.set()
-
-    def join(self, timeout: Optional[float] = None) -> None:
-        if self._thread is not None:
-            self._thread.join(timeout)
 
     def _fixed(self) -> dict:
         """The point's values of the parameters that are not swept."""

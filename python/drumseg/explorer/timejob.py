@@ -19,12 +19,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import threading
 from dataclasses import dataclass
 from typing import Dict, Optional
 
 import numpy as np
 
+from .background import BackgroundJob
 from .state import Point, PointResult
 
 __all__ = ["TimeSpec", "TimeJob", "TimeFrame", "frame", "bed_at", "series", "marks", "status_text",
@@ -75,7 +75,7 @@ class TimeSpec:
                               n_out=self.n_out)
 
 
-class TimeJob:
+class TimeJob(BackgroundJob):
     """One transient computed in a background thread.
 
     Attributes
@@ -85,34 +85,18 @@ class TimeJob:
         ``spec.run()``'s Dataset once the job has finished without error.
     error : str
         Why there is no result ("" otherwise): evolve's ValueError message, or "superseded".
+
+    ``cancel()`` keeps the evolve from starting if it has not; one that runs cannot be stopped
+    (it ends, and the session never hands its result out: it is of another point).
     """
 
+    THREAD_NAME = "drumseg-explore-time"
+
     def __init__(self, spec: TimeSpec, after: Optional["TimeJob"] = None):
+        super().__init__()
         self.spec = spec
         self.result = None
-        self.error = ""
         self._after = after          # the job to wait for: one evolve at a time
-        self._cancel = threading.Event()
-        self._thread: Optional[threading.Thread] = None
-
-    @property
-    def finished(self) -> bool:
-        """The thread has ended (a result, an error, or superseded)."""
-        return self._thread is not None and not self._thread.is_alive()
-
-    def start(self) -> "TimeJob":
-        self._thread = threading.Thread(target=self._run, name="drumseg-explore-time", daemon=True)
-        self._thread.start()
-        return self
-
-    def cancel(self) -> None:
-        """Do not start the evolve if it has not started (one that runs cannot be stopped: it ends
-        and its result is not shown, the session hands out only the current point's job)."""
-        self._cancel.set()
-
-    def join(self, timeout: Optional[float] = None) -> None:
-        if self._thread is not None:
-            self._thread.join(timeout)
 
     def _run(self) -> None:
         if self._after is not None:
