@@ -13,8 +13,9 @@ Two numbers, medians over ``--moves`` slider steps:
     python3 bench/bench_explore.py [--moves 20] [--screenshots docs/img]
 
 Prints the medians and quartiles; with ``--screenshots DIR`` also writes DIR/explore.png (the
-point tab) and DIR/explore_map.png (the map tab) at 1280 pixels wide, and DIR/explore_1280.png,
-DIR/explore_1920.png (the point tab after a fit of p = 14.27, beyond the p slider's usual range).
+point tab), DIR/explore_map.png (the map tab) and DIR/explore_time.png (the time tab) at 1280
+pixels wide, and DIR/explore_1280.png, DIR/explore_1920.png (the point tab after a fit of
+p = 14.27, beyond the p slider's usual range).
 """
 
 from __future__ import annotations
@@ -104,12 +105,13 @@ def browser_side(moves: int, screenshots=None) -> list:
 
 
 def _screenshots(driver, folder: pathlib.Path) -> None:
-    """docs/img: the point tab and the map of a percolation mixture in a drum filled to 70 % (at
-    1280 pixels wide), and the point tab after a fit beyond the p slider's usual range at 1280 and
-    1920 pixels wide (the layout must fit both)."""
+    """docs/img: the point tab, the map and the time tab of a percolation mixture in a drum filled
+    to 70 % (at 1280 pixels wide), and the point tab after a fit beyond the p slider's usual range
+    at 1280 and 1920 pixels wide (the layout must fit both)."""
     folder.mkdir(parents=True, exist_ok=True)
     driver.set_window_size(1280, 950)
     _percolation_point(driver, folder)
+    _time_tab(driver, folder / "explore_time.png")
     for width in (1280, 1920):
         driver.set_window_size(width, 950)
         _fitted_point(driver, folder / f"explore_{width}.png", width == 1280)
@@ -125,11 +127,31 @@ def _percolation_point(driver, folder: pathlib.Path) -> None:
     web.select_tab(driver, "Map")
     web.set_model_value(driver, "points per axis", 25)
     web.click_checkbox(driver, "around the current point (half of each range)")   # off: whole ranges
-    web.click_button(driver, "compute map")
+    for _ in range(5):   # a click can reach the page before its button is wired (as in the browser test)
+        web.click_button(driver, "compute map")
+        try:
+            web.wait_for(driver, "const e = window.deep(document, '#map-text'); return e && "
+                         "!e.textContent.includes('no map yet');", 4)
+            break
+        except TimeoutError:
+            continue
     web.wait_for(driver, "const e = window.deep(document, '#map-text'); return e && e.textContent.includes('done');",
                  180)
     time.sleep(2)
     driver.save_screenshot(str(folder / "explore_map.png"))
+
+
+def _time_tab(driver, path: pathlib.Path) -> None:
+    """The Time tab at the same point: 2 revolutions from the mixed start, the drum at 0.25."""
+    web.select_tab(driver, "Time")
+    web.wait_for(driver, "const e = window.deep(document, '#time-text'); return e && e.textContent.includes('t63');",
+                 60)
+    web.set_model_value(driver, "revolutions", 2)
+    web.wait_for(driver, "const e = window.deep(document, '#time-text'); return e && e.textContent.includes("
+                 "'after 2 revolutions');", 60)
+    web.set_model_value(driver, "drum at revolution", 0.25)
+    time.sleep(3)
+    driver.save_screenshot(str(path))
 
 
 def _fitted_point(driver, path: pathlib.Path, fit: bool) -> None:

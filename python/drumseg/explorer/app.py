@@ -96,7 +96,7 @@ class Explorer:
         self.map_view.figure.on_event(Tap, self._on_map_tap)
         self.time_view = TimeView()
         self.time_drum_view = DrumView(name="time_drum_figure",
-                                       title="bed phi_alpha by streamline at the slider's revolution")
+                                       title="bed phi_alpha at the slider's revolution (layer grey)")
 
     def _make_point_widgets(self, scene: str) -> None:
         self.scene_select = _widget(pn.widgets.Select, "scene", options=list(state.scenes()), value=scene,
