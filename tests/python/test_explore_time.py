@@ -72,7 +72,7 @@ def test_series_is_that_of_evolve_for_the_same_point(scene):
     m = timejob.marks(ds)
     assert m["t"] == [float(ref[k]) for k in ("t50", "t63", "t90") if math.isfinite(float(ref[k]))]
     if scene == "identical":           # no rise: nothing marked, and the page says why
-        assert m["t"] == [] and "t63 not reached" in timejob.status_text(s.current_time())
+        assert m["t"] == [] and "t50, t63, t90 not reached" in timejob.status_text(s.current_time())
 
 
 def test_the_page_draws_the_series_the_rise_times_and_the_slider():

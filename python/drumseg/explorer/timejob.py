@@ -201,18 +201,22 @@ def status_text(job: Optional[TimeJob]) -> str:
     if job.error:
         return f"drumseg.evolve: {job.error}"
     ds = job.result
-    rise = ", ".join(f"{k} = {float(ds[k]):.4g}" if k in ds and math.isfinite(float(ds[k])) else f"{k} not reached"
-                     for k in RISE_TIMES)
+    times = {k: float(ds[k]) if k in ds else math.nan for k in RISE_TIMES}
+    reached = [f"{k} = {t:.4g}" for k, t in times.items() if math.isfinite(t)]
+    missed = [k for k, t in times.items() if not math.isfinite(t)]
+    rise = ([", ".join(reached) + " revolutions"] if reached else []) + ([", ".join(missed) + " not reached"]
+                                                                       if missed else [])
+    parts = [", ".join(rise), f"index after {job.spec.revolutions:g} revolutions {float(ds['index'].values[-1]):.6g}"]
     steady = steady_index(ds)
-    end = float(ds["index"].values[-1])
-    parts = [f"{rise} revolutions", f"index after {job.spec.revolutions:g} revolutions {end:.6g}"]
     if math.isfinite(steady):
         parts.append(f"steady index {steady:.6g}")
-    note = ds.attrs.get("t_note", "")
-    ok = bool(ds.attrs.get("success", 1))
     message = str(ds.attrs.get("message", ""))
-    parts.append(("success" if ok else "failed") + (f": {message}" if message not in ("", "success") else ""))
-    if note:
+    ok = bool(ds.attrs.get("success", 1))
+    if not message.startswith("success"):   # evolve's message, led by its outcome
+        message = ("success" if ok else "failed") + (f": {message}" if message else "")
+    parts.append(message)
+    note = str(ds.attrs.get("t_note", ""))
+    if note and note not in message:
         parts.append(note)
     return "; ".join(parts)
 
