@@ -241,3 +241,11 @@ def test_any_refusal_of_evolve_is_a_message_on_the_page(monkeypatch):
     e = _explorer("surface")
     assert "drumseg.evolve: Phi: a refusal &lt;of&gt; this point" in e.time_text.object
     assert len(e.time_view.line.data["index"]) == 0
+
+    def broken(spec):                        # not a refusal, a bug: named, and the page lives on
+        return {}["index"]
+
+    monkeypatch.setattr(timejob.TimeSpec, "run", broken)
+    e.sliders["s"].value = 3.0
+    _settle(e)
+    assert "drumseg.evolve: failed: KeyError: 'index'" in html.unescape(e.time_text.object)

@@ -2,7 +2,8 @@
 
 The computation is separate from the widgets: :mod:`~drumseg.explorer.state` (a point, its
 solution, exports, the measured profile), :mod:`~drumseg.explorer.mapjob` (the map in a
-thread), :mod:`~drumseg.explorer.fitjob` (``drumseg.fit``), :mod:`~drumseg.explorer.shapes`
+thread), :mod:`~drumseg.explorer.timejob` (``drumseg.evolve`` in a thread, the drum at a
+revolution), :mod:`~drumseg.explorer.fitjob` (``drumseg.fit``), :mod:`~drumseg.explorer.shapes`
 (the pictures as numbers) and :mod:`~drumseg.explorer.picture` (the PNG export) need no Panel;
 :mod:`~drumseg.explorer.views` (bokeh figures) and :mod:`~drumseg.explorer.app` (Panel, the
 optional extra ``drumseg[app]``) draw them. See docs/explore.md.

@@ -362,13 +362,14 @@ class Explorer:
             colour = "#1b5e20" if ok else "#b71c1c" if job is not None and job.finished else "#555555"
             self.time_text.object = (f"<div id='time-text' style='color:{colour}'>"
                                      f"{html.escape(timejob.status_text(job))}</div>")
-            if ds is not None:
-                self._syncing = True
-                try:
+            self._syncing = True   # the tab's sliders follow the session (its length, the run's span)
+            try:
+                self.time_revolutions.value = int(round(self.session.time_revolutions))
+                if ds is not None:
                     end = float(job.spec.revolutions)
                     self.time_slider.param.update(end=end, value=min(self.time_slider.value, end))
-                finally:
-                    self._syncing = False
+            finally:
+                self._syncing = False
             self._draw_time_frame()
 
     def _draw_time_frame(self) -> None:
@@ -387,6 +388,8 @@ class Explorer:
         self.time_frame_text.object = _tagged("time-frame", timejob.frame_text(fr))
 
     def _on_time_revolutions(self, event) -> None:
+        if self._syncing:
+            return
         self.session.set_time_revolutions(event.new)
         self._refresh_time()
 

@@ -109,6 +109,8 @@ class TimeJob(BackgroundJob):
             self.result = self.spec.run()
         except ValueError as exc:    # the scene or a value refused: the message, on the page
             self.error = str(exc)
+        except Exception as exc:     # noqa: BLE001 - anything else (a bug) named on the page, which lives on
+            self.error = f"failed: {type(exc).__name__}: {str(exc)[:300]}"
 
 
 def series(ds) -> Dict[str, np.ndarray]:
@@ -198,8 +200,8 @@ def status_text(job: Optional[TimeJob]) -> str:
     """The tab's line: computing, the refusal, or the rise times, the steady index and evolve's message."""
     if job is None or not job.finished:
         return "computing..."
-    if job.error:
-        return f"drumseg.evolve: {job.error}"
+    if job.error or job.result is None:
+        return f"drumseg.evolve: {job.error or 'no result'}"
     ds = job.result
     times = {k: float(ds[k]) if k in ds else math.nan for k in RISE_TIMES}
     reached = [f"{k} = {t:.4g}" for k, t in times.items() if math.isfinite(t)]
