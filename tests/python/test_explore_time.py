@@ -142,18 +142,27 @@ def test_the_picture_starts_uniform_and_ends_on_the_steady_bed(fill, revolutions
 
 
 def test_bed_between_labels_for_a_transient_without_cells():
-    """A Dataset with bed labels only (the thick scene's layout): linear between them, NaN outside."""
+    """A Dataset with bed labels only (the thick scene's layout): linear between them, the end
+    labels' values beyond; rings the steady picture has no value on (the thick layer's) stay so."""
     import xarray as xr
 
     x = np.linspace(0.3, 1.0, 8)
     ds = xr.Dataset({"phi_alpha": (("revolution", "x"), np.vstack([0.2 + 0.5 * x, 0.9 - 0.5 * x])),
                      "index": ("revolution", [0.0, 0.1])}, coords={"revolution": [0.0, 1.0], "x": x})
     at = np.array([0.1, 0.3, 0.55, 0.999, 1.0])
-    np.testing.assert_allclose(timejob.bed_at(ds, 1, at), [np.nan, 0.75, 0.625, 0.4005, 0.4], rtol=1e-14)
-    fr = timejob.frame(ds, state.evaluate(state.Point("percolation", {"p": 2.0})), 0.8)
+    np.testing.assert_allclose(timejob.bed_at(ds, 1, at), [0.75, 0.75, 0.625, 0.4005, 0.4], rtol=1e-14)
+    np.testing.assert_allclose(timejob.bed_at(ds.isel(x=slice(None, None, -1)), 1, at),   # labels in any order
+                               [0.75, 0.75, 0.625, 0.4005, 0.4], rtol=1e-14)
+    steady = state.evaluate(state.default_point("thick"))
+    bed = np.isfinite(steady.section.phi_ring)
+    assert bed.any() and not bed.all()                          # the thick picture: layer circles without
+    fr = timejob.frame(ds, steady, 0.8)
+    sec = steady.section
+    xm = 0.5 * (sec.x_edges[1:] + sec.x_edges[:-1])
     assert fr.row == 1
-    inside = fr.picture.section.valid_ring
-    assert not inside.all() and inside.any()                   # rings below the first label: no value
+    np.testing.assert_array_equal(fr.picture.section.valid_ring, bed)
+    np.testing.assert_allclose(fr.picture.section.phi_ring[bed], np.interp(xm[bed], x, 0.9 - 0.5 * x), rtol=1e-14)
+    assert np.isnan(fr.picture.section.phi_ring[~bed]).all()
 
 
 def _gated(monkeypatch):
@@ -217,10 +226,15 @@ def test_a_session_drops_a_stale_run_even_when_it_finishes_later(monkeypatch):
 
 
 def test_a_scene_whose_evolve_is_refused_shows_the_message():
-    e = _explorer("thick")
+    from drumseg.explorer.app import Explorer
+
+    e = Explorer("thick")
+    e.time_revolutions.value = 2                 # short: the thick transient, once built, takes seconds
+    e.tabs.active = 1
+    _settle(e)
     point = e.point
     try:
-        ref = drumseg.evolve(point.mixture(), point.Phi, drum=drumseg.Drum(point.fill), revolutions=10.0, n_out=201)
+        ref = _evolve(point, 2.0)
     except ValueError as exc:                    # today: the thick transient is not built
         assert e.time_text.object == (f"<div id='time-text' style='color:#b71c1c'>drumseg.evolve: "
                                       f"{html.escape(str(exc))}</div>")
@@ -228,9 +242,12 @@ def test_a_scene_whose_evolve_is_refused_shows_the_message():
         assert e.time_frame_text.object == "<div id='time-frame'></div>"
     else:                                        # once it is: its series, as for every scene
         np.testing.assert_array_equal(e.time_view.line.data["index"], ref["index"].values)
+        e.time_slider.value = 0.0                # and the uniform start on every bed circle
+        bed = np.asarray(e.time_drum_view.bed.data["value"], float)
+        assert np.isfinite(bed).any() and np.all(bed[np.isfinite(bed)] == point.Phi)
     e.scene_select.value = "surface"             # the page lives on: another scene runs
     _settle(e)
-    np.testing.assert_array_equal(e.time_view.line.data["index"], _evolve(e.point)["index"].values)
+    np.testing.assert_array_equal(e.time_view.line.data["index"], _evolve(e.point, 2.0)["index"].values)
 
 
 def test_any_refusal_of_evolve_is_a_message_on_the_page(monkeypatch):

@@ -160,7 +160,9 @@ def bed_at(ds, row: int, x: np.ndarray) -> np.ndarray:
 
     With cell edges (the thin-layer transient: ``x_edge``, ``phi_alpha`` the cell means over
     x dx, docs/evolve.md) each x gets its cell's value, what evolve computed, not an
-    interpolation; otherwise (labels only) linear between the labels, NaN outside them.
+    interpolation; otherwise (labels only: the thick transient's tube means at their labels)
+    linear between the labels, and the end labels' values beyond them (the first and last
+    tubes reach from their labels to the bed's ends).
     """
     phi = np.asarray(ds["phi_alpha"].values[row], float)
     x = np.asarray(x, float)
@@ -169,7 +171,8 @@ def bed_at(ds, row: int, x: np.ndarray) -> np.ndarray:
         cell = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, phi.size - 1)
         return phi[cell]
     labels = np.asarray(ds["x"].values, float)
-    return np.interp(x, labels, phi, left=np.nan, right=np.nan)
+    order = np.argsort(labels)
+    return np.interp(x, labels[order], phi[order])
 
 
 def frame(ds, steady: PointResult, revolution: float) -> TimeFrame:
@@ -177,11 +180,11 @@ def frame(ds, steady: PointResult, revolution: float) -> TimeFrame:
 
     The picture is ``steady`` (the point's own result: its rings, chord, dead core) with each
     ring's composition replaced by the transient's at that time, on the ring's mid deposition
-    point (as the steady picture takes solve's there, cross_section.section). Rings without a
-    value (outside the bed's labels: the thick layer's circles) are marked as the steady thick
-    picture marks them (``valid_ring`` False). The flowing layer is left undrawn (NaN): evolve
-    reports the bed, not u_alpha along the chord at every time. The dead core stays at Phi, as
-    in evolve.
+    point (as the steady picture takes solve's there, cross_section.section). Rings that the
+    steady picture draws without a value (the thick scene's circles inside its flowing layer,
+    not bed) stay without one, marked as there (``valid_ring`` False). The flowing layer is left
+    undrawn (NaN): evolve reports the bed, not u_alpha along the chord at every time. The dead
+    core stays at Phi, as in evolve.
     """
     t = np.asarray(ds["revolution"].values, float)
     row = int(np.argmin(np.abs(t - float(revolution))))
@@ -190,7 +193,7 @@ def frame(ds, steady: PointResult, revolution: float) -> TimeFrame:
     if sec is None:
         return TimeFrame(float(t[row]), row, index, steady)
     xm = 0.5 * (sec.x_edges[1:] + sec.x_edges[:-1])
-    phi = bed_at(ds, row, xm)
+    phi = np.where(np.isfinite(sec.phi_ring), bed_at(ds, row, xm), np.nan)
     shown = dataclasses.replace(sec, phi_ring=phi, valid_ring=np.isfinite(phi),
                                 u_active=np.full_like(np.asarray(sec.u_active, float), np.nan))
     return TimeFrame(float(t[row]), row, index, dataclasses.replace(steady, section=shown))
