@@ -127,14 +127,7 @@ def _percolation_point(driver, folder: pathlib.Path) -> None:
     web.select_tab(driver, "Map")
     web.set_model_value(driver, "points per axis", 25)
     web.click_checkbox(driver, "around the current point (half of each range)")   # off: whole ranges
-    for _ in range(5):   # a click can reach the page before its button is wired (as in the browser test)
-        web.click_button(driver, "compute map")
-        try:
-            web.wait_for(driver, "const e = window.deep(document, '#map-text'); return e && "
-                         "!e.textContent.includes('no map yet');", 4)
-            break
-        except TimeoutError:
-            continue
+    web.start_map(driver)   # clicked again while a click is lost (the button not wired yet)
     web.wait_for(driver, "const e = window.deep(document, '#map-text'); return e && e.textContent.includes('done');",
                  180)
     time.sleep(2)

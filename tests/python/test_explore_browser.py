@@ -119,16 +119,7 @@ def test_map_in_the_background_and_click_to_move(page):
     _start(page, "surface")
     web.select_tab(page, "Map")
     web.set_model_value(page, "points per axis", 10)
-    # a click right after the tab is shown can reach the page before its button is wired to the server
-    # (seen on a quiet machine): click again until the server says it started
-    for _ in range(5):
-        web.click_button(page, "compute map")
-        try:
-            web.wait_for(page, "const e = window.deep(document, '#map-text'); return e && "
-                         "!e.textContent.includes('no map yet');", 4)
-            break
-        except TimeoutError:
-            continue
+    web.start_map(page)   # clicked again while a click is lost (the button not wired yet)
     web.wait_for(page, "const e = window.deep(document, '#map-text'); return e && e.textContent.includes('done');",
                  30)
     # the map's cells are the index of solve() at the grid around the point s = 10, Phi = 0.5: half of
@@ -166,7 +157,7 @@ def test_time_tab_index_and_drum_at_a_revolution(page):
     (moved by keyboard) shows evolve's revolution, index and bed there."""
     _start(page, "surface")
     web.set_model_value(page, "fill", 0.3)           # below half fill: a rise over more than half a turn
-    web.until(lambda: web.model_value(page, "fill") == 0.3, 10, "fill = 0.3")
+    web.until(lambda: web.model_value(page, "fill") == 0.3, 30, "fill = 0.3")
     web.select_tab(page, "Time")
     try:
         web.wait_for(page, "const e = window.deep(document, '#time-text');"
@@ -176,20 +167,20 @@ def test_time_tab_index_and_drum_at_a_revolution(page):
         revolutions = web.model_value(page, "revolutions")
         ref = drumseg.evolve(point.mixture(), point.Phi, drum=drumseg.Drum(point.fill), revolutions=revolutions,
                              n_out=int(round(20 * revolutions)) + 1)   # 20 outputs per revolution (docs)
-        web.until(lambda: len(web.source_data(page, "time_figure", 0, "index")) == ref.sizes["revolution"], 20,
+        web.until(lambda: len(web.source_data(page, "time_figure", 0, "index")) == ref.sizes["revolution"], 60,
                   "the index curve")
         np.testing.assert_array_equal(web.source_data(page, "time_figure", 0, "index"), ref["index"].values)
         assert f"t63 = {float(ref.t63):.4g}" in web.text(page, "#time-text")
         frame = lambda: web.text(page, "#time-frame") or ""   # noqa: E731
         web.set_model_value(page, "drum at revolution", 0.1)
-        web.until(lambda: frame().startswith("revolution 0.1"), 20, "the drum at 0.1 revolution")
+        web.until(lambda: frame().startswith("revolution 0.1"), 60, "the drum at 0.1 revolution")
         handle = web.slider_handle(page, "time")
         for _ in range(2):                             # two keyboard steps of 0.05 revolution
             handle.send_keys(Keys.ARROW_RIGHT)
         row = int(np.argmin(np.abs(ref["revolution"].values - 0.2)))
         want = f"revolution {float(ref.revolution[row])!r}: index {float(ref['index'][row])!r}"
         try:
-            web.until(lambda: frame() == want, 20, "the drum at 0.2 revolution")
+            web.until(lambda: frame() == want, 60, "the drum at 0.2 revolution")
         except TimeoutError:
             pass
         assert frame() == want

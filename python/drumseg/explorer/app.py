@@ -372,18 +372,22 @@ class Explorer:
                 self._syncing = False
             self._draw_time_frame()
 
-    def _draw_time_frame(self) -> None:
+    def _draw_time_frame(self, move_slider: bool = True) -> None:
+        """The drum at the session's revolution; the slider moved to the output time shown, unless
+        the slider itself asked (an echo of 0.15000000000000002 for its 0.15 would reach the browser
+        after the user's next step and pull the handle back)."""
         fr = self.session.time_frame()
         self.time_view.mark(fr)
         if fr is None:
             self.time_drum_view.update(state.PointResult(self.point, ok=False))
             self.time_frame_text.object = _tagged("time-frame", "")
             return
-        self._syncing = True
-        try:
-            self.time_slider.value = fr.revolution
-        finally:
-            self._syncing = False
+        if move_slider:
+            self._syncing = True
+            try:
+                self.time_slider.value = fr.revolution
+            finally:
+                self._syncing = False
         self.time_drum_view.update(fr.picture)
         self.time_frame_text.object = _tagged("time-frame", timejob.frame_text(fr))
 
@@ -398,7 +402,7 @@ class Explorer:
             return
         self.session.set_time_at(event.new)
         with pn.io.hold():
-            self._draw_time_frame()
+            self._draw_time_frame(move_slider=False)
 
     # ---------------------------------------------------------------- measured profile and fit
     def _on_file(self, event) -> None:

@@ -10,7 +10,7 @@ can talk to nothing else.
 from __future__ import annotations
 
 __all__ = ["server", "chromium", "open_page", "wait_for", "until", "text", "element", "metrics", "model_value",
-           "set_model_value", "figure_png", "figure_frame", "free_port", "click_button", "slider_handle",
+           "set_model_value", "figure_png", "figure_frame", "free_port", "click_button", "start_map", "slider_handle",
            "source_data", "select_tab", "click_checkbox", "slider_text", "slider_range", "overflow",
            "percolation_profile", "CHROMEDRIVER", "CHROMIUM"]
 
@@ -184,6 +184,23 @@ def click_button(driver, label: str) -> None:
         "  if (el.tagName === 'BUTTON') out.push(el); if (el.shadowRoot) all(el.shadowRoot, out); } return out; }"
         " const b = all(document, []).find(e => e.textContent.trim() === arguments[0]);"
         " if (!b) throw new Error('no button ' + arguments[0]); b.click();", label)
+
+
+def start_map(driver, tries: int = 5) -> None:
+    """Click "compute map" until the page says the map started (its line leaves "no map yet").
+
+    A click right after the Map tab is shown can reach the page before its button is wired to
+    the server (seen on a quiet machine and on a busy one): it is then lost, and clicked again.
+    """
+    for _ in range(tries):
+        click_button(driver, "compute map")
+        try:
+            wait_for(driver, "const e = window.deep(document, '#map-text'); return e && "
+                     "!e.textContent.includes('no map yet');", 4)
+            return
+        except TimeoutError:
+            continue
+    raise TimeoutError(f"the map did not start after {tries} clicks on 'compute map'")
 
 
 def slider_handle(driver, name: str, timeout: float = 15.0):

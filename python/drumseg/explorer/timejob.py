@@ -28,7 +28,8 @@ from .background import BackgroundJob
 from .state import Point, PointResult
 
 __all__ = ["TimeSpec", "TimeJob", "TimeFrame", "frame", "bed_at", "series", "marks", "status_text",
-           "frame_text", "steady_index", "DEFAULT_REVOLUTIONS", "DEFAULT_AT", "MAX_REVOLUTIONS", "OUTPUTS_PER_REVOLUTION"]
+           "frame_text", "steady_index", "DEFAULT_REVOLUTIONS", "DEFAULT_AT", "MAX_REVOLUTIONS",
+           "OUTPUTS_PER_REVOLUTION"]
 
 #: The run's length when the page opens (revolutions).
 DEFAULT_REVOLUTIONS = 10.0
