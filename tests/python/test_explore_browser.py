@@ -119,16 +119,7 @@ def test_map_in_the_background_and_click_to_move(page):
     _start(page, "surface")
     web.select_tab(page, "Map")
     web.set_model_value(page, "points per axis", 10)
-    # a click right after the tab is shown can reach the page before its button is wired to the server
-    # (seen on a quiet machine): click again until the server says it started
-    for _ in range(5):
-        web.click_button(page, "compute map")
-        try:
-            web.wait_for(page, "const e = window.deep(document, '#map-text'); return e && "
-                         "!e.textContent.includes('no map yet');", 4)
-            break
-        except TimeoutError:
-            continue
+    web.start_map(page)   # clicked again while a click is lost (the button not wired yet)
     web.wait_for(page, "const e = window.deep(document, '#map-text'); return e && e.textContent.includes('done');",
                  30)
     # the map's cells are the index of solve() at the grid around the point s = 10, Phi = 0.5: half of
@@ -159,6 +150,48 @@ def test_map_in_the_background_and_click_to_move(page):
     _shows(page, drumseg.solve(drumseg.Mixture.surface(s), Phi))
     marker = web.source_data(page, "map_figure", 1, "x")
     assert marker == [s]
+
+
+def test_time_tab_index_and_drum_at_a_revolution(page):
+    """The Time tab: the index curve is drumseg.evolve's at the sliders' point, and the drum slider
+    (moved by keyboard) shows evolve's revolution, index and bed there."""
+    _start(page, "surface")
+    web.set_model_value(page, "fill", 0.3)           # below half fill: a rise over more than half a turn
+    web.until(lambda: web.model_value(page, "fill") == 0.3, 30, "fill = 0.3")
+    web.select_tab(page, "Time")
+    try:
+        web.wait_for(page, "const e = window.deep(document, '#time-text');"
+                     " return e && e.textContent.includes('t63');", 60)
+        point = state.Point("surface", {k: web.model_value(page, k) for k in state.scene_params("surface")},
+                            web.model_value(page, "Phi"), web.model_value(page, "fill"))
+        revolutions = web.model_value(page, "revolutions")
+        ref = drumseg.evolve(point.mixture(), point.Phi, drum=drumseg.Drum(point.fill), revolutions=revolutions,
+                             n_out=int(round(20 * revolutions)) + 1)   # 20 outputs per revolution (docs)
+        web.until(lambda: len(web.source_data(page, "time_figure", 0, "index")) == ref.sizes["revolution"], 60,
+                  "the index curve")
+        np.testing.assert_array_equal(web.source_data(page, "time_figure", 0, "index"), ref["index"].values)
+        assert f"t63 = {float(ref.t63):.4g}" in web.text(page, "#time-text")
+        frame = lambda: web.text(page, "#time-frame") or ""   # noqa: E731
+        web.set_model_value(page, "drum at revolution", 0.1)
+        web.until(lambda: frame().startswith("revolution 0.1"), 60, "the drum at 0.1 revolution")
+        handle = web.slider_handle(page, "time")
+        for _ in range(2):                             # two keyboard steps of 0.05 revolution
+            handle.send_keys(Keys.ARROW_RIGHT)
+        row = int(np.argmin(np.abs(ref["revolution"].values - 0.2)))
+        want = f"revolution {float(ref.revolution[row])!r}: index {float(ref['index'][row])!r}"
+        try:
+            web.until(lambda: frame() == want, 60, "the drum at 0.2 revolution")
+        except TimeoutError:
+            pass
+        assert frame() == want
+        assert web.model_value(page, "drum at revolution") == pytest.approx(0.2, abs=1e-12)
+        # the rings, drawn outermost first, are evolve's bed cells at that revolution
+        sec = state.evaluate(point).section
+        cells = np.searchsorted(ref["x_edge"].values, 0.5 * (sec.x_edges[1:] + sec.x_edges[:-1]), side="right") - 1
+        np.testing.assert_array_equal(web.source_data(page, "time_drum_figure", 0, "value"),
+                                      ref["phi_alpha"].values[row][cells][::-1])
+    finally:
+        web.select_tab(page, "Point")
 
 
 # ------------------------------------------------------------ measured profile and fit
@@ -243,7 +276,7 @@ def test_layout_fits_the_window(page, width):
     """No figure reaches beyond the window, on any tab (at 1400 pixels the profiles were cut off)."""
     page.set_window_size(width, 1000)
     try:
-        for tab in ("Point", "Map", "Measured profile & fit"):
+        for tab in ("Point", "Time", "Map", "Measured profile & fit"):
             web.select_tab(page, tab)
             web.until(lambda: web.overflow(page)["right"] > 0, 10, f"the figures of tab {tab!r}")
             o = web.overflow(page)
