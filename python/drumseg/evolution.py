@@ -83,6 +83,9 @@ def _thin(mixture: Mixture, Phi, drum: Drum, revolutions: float, phi0, n_out: in
     data = {k: ((), float(r[k]), {"long_name": v, **({"note": r["t_note"]} if k.startswith("t") and r["t_note"]
                                                        and not np.isfinite(r[k]) else {})})
             for k, v in scalar.items()}
+    # a failed run (status < 0) has no last step: its edge values are NaN, the Dataset says why (message)
+    edges = {k: r[k] if np.size(r[k]) == np.size(r["x_edge"]) else np.full(np.size(r["x_edge"]), np.nan)
+             for k in ("u_dep_edge", "u_ero_edge")}
     data.update({
         "index": ("revolution", r["index"], {"long_name": "intensity of segregation over the bed (cell means, "
                                              "dead core at Phi), MODEL.md section 7"}),
@@ -92,9 +95,9 @@ def _thin(mixture: Mixture, Phi, drum: Drum, revolutions: float, phi0, n_out: in
         "phi_steady": ("x", r["phi_steady"], {"long_name": "the steady (fixed-point) bed composition"}),
         "cell_area": ("x", r["cell_area"], {"long_name": "bed area of the cell", "units": "L^2"}),
         "tau": ("x", r["tau"], {"long_name": "circulation time of the cell", "units": "1/omega"}),
-        "u_deposition": ("edge", r["u_dep_edge"], {"long_name": "last step: u_alpha at the cell edges, "
+        "u_deposition": ("edge", edges["u_dep_edge"], {"long_name": "last step: u_alpha at the cell edges, "
                                                     "deposition half"}),
-        "u_erosion": ("edge", r["u_ero_edge"], {"long_name": "last step: u_alpha at the cell edges, erosion half "
+        "u_erosion": ("edge", edges["u_ero_edge"], {"long_name": "last step: u_alpha at the cell edges, erosion half "
                                                 "(fed by the bed)"}),
     })
     coords = {"revolution": ("revolution", r["revolution"], {"long_name": "t omega / (2 pi)"}),

@@ -243,3 +243,15 @@ def test_thick_scene_is_wired_to_thick_evolve(monkeypatch):
     # plateau: the last index, 0.5 (1 - e^{-20}); t63 = 1.5 within the output spacing
     assert float(ds.t63) == pytest.approx(1.5, abs=0.01)
     assert float(ds.t50) == pytest.approx(1.5 * math.log(2), abs=0.01)
+
+
+def test_a_failed_thin_run_is_a_dataset_that_says_why():
+    """Where the core fails (size at theta 0.5, gamma_c 0.1, fill 0.15: no closure root on the deposition
+    half), evolve returns success 0 with the core's message and NaN, not xarray's size error."""
+    import numpy as np
+
+    ev = drumseg.evolve(drumseg.Mixture.size(theta=0.5, gamma_c=0.1), Phi=0.5, drum=drumseg.Drum(fill=0.15),
+                        revolutions=2)
+    assert ev.attrs["success"] == 0 and ev.attrs["status"] < 0
+    assert "closure has no root" in ev.attrs["message"]
+    assert np.isnan(float(ev.t63)) and np.all(np.isnan(ev["u_deposition"].values))
