@@ -57,42 +57,63 @@ __all__ = ["thick_transient_reference", "TransientProblem", "transient_problem",
 
 class DepositHistory:
     """The deposits dep_j(t) at the accepted steps' ends, with their time derivatives, and before
-    t = 0 the start's band means: cubic Hermite in between, constant before 0."""
+    t = 0 the start's band means: cubic Hermite in between (local error O(h^4)), constant before 0;
+    point values and integrals (cumulative over the steps, exact for the cubics)."""
 
-    def __init__(self, t0: float, dep0: np.ndarray, ddep0: np.ndarray, before: np.ndarray):
+    def __init__(self, dep0: np.ndarray, ddep0: np.ndarray, before: np.ndarray):
         n = dep0.size
         self._t = np.empty(1024)
-        self._v, self._d = np.empty((1024, n)), np.empty((1024, n))
+        self._v, self._d, self._c = (np.empty((1024, n)) for _ in range(3))
         self._n = 0
         self._before = before.copy()
-        self.append(t0, dep0, ddep0)
+        self.append(0.0, dep0, ddep0)
 
     def append(self, t: float, dep: np.ndarray, ddep: np.ndarray) -> None:
-        if self._n == self._t.size:  # double the storage
-            self._t = np.resize(self._t, 2 * self._n)
-            self._v = np.resize(self._v, (2 * self._n, self._v.shape[1]))
-            self._d = np.resize(self._d, (2 * self._n, self._d.shape[1]))
-        self._t[self._n], self._v[self._n], self._d[self._n] = t, dep, ddep
+        n = self._n
+        if n == self._t.size:  # double the storage
+            self._t = np.resize(self._t, 2 * n)
+            self._v, self._d, self._c = (np.resize(a, (2 * n, a.shape[1])) for a in (self._v, self._d, self._c))
+        self._t[n], self._v[n], self._d[n] = t, dep, ddep
+        if n == 0:
+            self._c[0] = 0.0
+        else:  # the cubic's integral over the step: h (v0 + v1)/2 + h^2 (d0 - d1)/12
+            h = t - self._t[n - 1]
+            self._c[n] = self._c[n - 1] + 0.5 * h * (self._v[n - 1] + dep) + h * h * (self._d[n - 1] - ddep) / 12.0
         self._n += 1
 
-    @property
-    def t_last(self) -> float:
-        return float(self._t[self._n - 1])
+    def _piece(self, s: np.ndarray):
+        """Per band: its piece k (clipped to the stored steps), h, and u = (s - t_k)/h in [0, 1]."""
+        t = self._t[: self._n]
+        k = np.minimum(np.maximum(np.searchsorted(t, s, side="right") - 1, 0), self._n - 2)
+        h = t[k + 1] - t[k]
+        return k, h, np.minimum(np.maximum((s - t[k]) / h, 0.0), 1.0)
 
     def at(self, s: np.ndarray) -> np.ndarray:
         """dep_j(s_j), one time per band. Times after the last accepted step (only BDF's first-step
         estimate asks for them) get the last value."""
-        t = self._t[: self._n]
         if self._n == 1:
-            return np.where(s < t[0], self._before, self._v[0])
+            return np.where(s < 0.0, self._before, self._v[0])
         j = np.arange(s.size)
-        k = np.minimum(np.maximum(np.searchsorted(t, s, side="right") - 1, 0), self._n - 2)
-        t0, h = t[k], t[k + 1] - t[k]
-        u = np.minimum(np.maximum((s - t0) / h, 0.0), 1.0)
+        k, h, u = self._piece(s)
         u2, u3 = u * u, u * u * u
         out = ((2 * u3 - 3 * u2 + 1) * self._v[k, j] + (u3 - 2 * u2 + u) * h * self._d[k, j]
                + (3 * u2 - 2 * u3) * self._v[k + 1, j] + (u3 - u2) * h * self._d[k + 1, j])
-        return np.where(s < t[0], self._before, out)
+        return np.where(s < 0.0, self._before, out)
+
+    def integral(self, s: np.ndarray) -> np.ndarray:
+        """The integral of dep_j from 0 to s_j (s_j <= the last accepted time; negative before 0)."""
+        if self._n == 1:
+            return np.minimum(s, 0.0) * self._before
+        j = np.arange(s.size)
+        k, h, u = self._piece(s)
+        u2, u3, u4 = u * u, u**3, u**4
+        part = h * ((u - u3 + 0.5 * u4) * self._v[k, j] + (0.5 * u2 - 2 * u3 / 3 + 0.25 * u4) * h * self._d[k, j]
+                    + (u3 - 0.5 * u4) * self._v[k + 1, j] + (0.25 * u4 - u3 / 3) * h * self._d[k + 1, j])
+        return np.where(s < 0.0, s * self._before, self._c[k, j] + part)
+
+    def window_mean(self, t: float, tau: np.ndarray) -> np.ndarray:
+        """(1/tau_j) times the integral of dep_j over [t - tau_j, t]: what band j holds, by its history."""
+        return (self.integral(np.full(tau.size, t)) - self.integral(t - tau)) / tau
 
 
 @dataclass(frozen=True)
@@ -239,13 +260,12 @@ def _check_run(revolutions, rtol, n_out) -> None:
 
 def _integrate(p: TransientProblem, y0: np.ndarray, times: np.ndarray, rtol: float, max_steps: int):
     """BDF from y0 over times[-1], states at `times`, the inventory checked after every step."""
-    history = DepositHistory(0.0, y0[p.deposit], np.zeros(p.nh), y0[p.n_cells:])
+    drift = np.zeros(p.nh)  # each band's content minus its history's window mean, at the last step
 
-    def fun(t, y):
-        return p.rhs(y, history.at(t - p.tau))
+    def fun(t, y):  # a band releases its drift over one transit time (see the module's docstring)
+        return p.rhs(y, history.at(t - p.tau) + drift)
 
-    f0 = fun(0.0, y0)
-    history._d[0] = f0[p.deposit]
+    history = DepositHistory(y0[p.deposit], p.rhs(y0, y0[p.n_cells:])[p.deposit], y0[p.n_cells:])
     solver = BDF(fun, 0.0, y0, times[-1], max_step=float(np.min(p.tau)), rtol=rtol, atol=rtol, jac=p.jacobian)
     factorizations = [0]
 
@@ -269,6 +289,7 @@ def _integrate(p: TransientProblem, y0: np.ndarray, times: np.ndarray, rtol: flo
             break
         worst = max(worst, abs(p.inventory(solver.y) - start) / scale)
         history.append(solver.t, solver.y[p.deposit], fun(solver.t, solver.y)[p.deposit])
+        drift[:] = p.bed_means(solver.y) - history.window_mean(solver.t, p.tau)
         dense = None
         while k < times.size and times[k] <= solver.t:
             if dense is None:
