@@ -81,6 +81,11 @@ class DepositHistory:
             self._c[n] = self._c[n - 1] + 0.5 * h * (self._v[n - 1] + dep) + h * h * (self._d[n - 1] - ddep) / 12.0
         self._n += 1
 
+    @property
+    def t_last(self) -> float:
+        """The last accepted step's time: delayed values are read at or before it."""
+        return float(self._t[self._n - 1])
+
     def _piece(self, s: np.ndarray):
         """Per band: its piece k (clipped to the stored steps), h, and u = (s - t_k)/h in [0, 1]."""
         t = self._t[: self._n]
