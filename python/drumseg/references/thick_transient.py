@@ -62,6 +62,7 @@ class DepositHistory:
 
     def __init__(self, dep0: np.ndarray, ddep0: np.ndarray, before: np.ndarray):
         n = dep0.size
+        self._bands = np.arange(n)
         self._t = np.empty(1024)
         self._v, self._d, self._c = (np.empty((1024, n)) for _ in range(3))
         self._n = 0
@@ -98,18 +99,19 @@ class DepositHistory:
         estimate asks for them) get the last value."""
         if self._n == 1:
             return np.where(s < 0.0, self._before, self._v[0])
-        j = np.arange(s.size)
+        j = self._bands
         k, h, u = self._piece(s)
-        u2, u3 = u * u, u * u * u
-        out = ((2 * u3 - 3 * u2 + 1) * self._v[k, j] + (u3 - 2 * u2 + u) * h * self._d[k, j]
-               + (3 * u2 - 2 * u3) * self._v[k + 1, j] + (u3 - u2) * h * self._d[k + 1, j])
+        v0, v1 = self._v[k, j], self._v[k + 1, j]
+        # Horner form of the Hermite cubic: v0 + u (h d0 + u (3 (v1 - v0) - h (2 d0 + d1) + u (...)))
+        hd0, hd1, dv = h * self._d[k, j], h * self._d[k + 1, j], v1 - v0
+        out = v0 + u * (hd0 + u * (3.0 * dv - 2.0 * hd0 - hd1 + u * (hd0 + hd1 - 2.0 * dv)))
         return np.where(s < 0.0, self._before, out)
 
     def integral(self, s: np.ndarray) -> np.ndarray:
         """The integral of dep_j from 0 to s_j (s_j <= the last accepted time; negative before 0)."""
         if self._n == 1:
             return np.minimum(s, 0.0) * self._before
-        j = np.arange(s.size)
+        j = self._bands
         k, h, u = self._piece(s)
         u2, u3, u4 = u * u, u**3, u**4
         part = h * ((u - u3 + 0.5 * u4) * self._v[k, j] + (0.5 * u2 - 2 * u3 / 3 + 0.25 * u4) * h * self._d[k, j]
