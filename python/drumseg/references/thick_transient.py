@@ -21,12 +21,21 @@ Discretisation (state y = [layer cells, bed band means]; orders in brackets):
   dA = tau dpsi; THICK_LAYER.md 3). The state is the band's mean composition b_j, the mean of what
   was deposited over the last tau_j (THICK_LAYER.md 5), and A_j b_j' = F_j (dep_j(t) - dep_j(t - tau_j)).
   The bed before t = 0 holds the start (Phi, or phi0): dep_j(s < 0) = b_j(0). The dead core keeps Phi.
+* Drift: b_j integrated by itself is a free integrator, and its numerical error never decays (a
+  neutral mode: 1.6e-3 after 10 revolutions at rtol 1e-4, a steady state of another split of the
+  inventory, for ever). In the continuum b_j is identically the window mean of the deposit
+  history, so each band releases its drift delta_j = b_j - (window mean of its history) over one
+  transit time: the release is dep_j(t - tau_j) + delta_j, delta_j updated after every accepted
+  step. The continuum is unchanged (delta = 0 there), conservation too (below), and the drift
+  now decays: the long-time state is the steady reference to ~1e-13.
 * Time [BDF, orders 1-5, local error rtol]: scipy.integrate.BDF with atol = rtol (compositions of
   order one) and the analytic sparse Jacobian (the delayed inputs are known functions of t), stepped
   one step at a time. The delayed deposits dep_j(t - tau_j) come from the accepted steps' history by
   cubic Hermite interpolation (values and derivatives at the step ends: local error O(h^4)); the
   step is capped at min_j tau_j so that t - tau_j never lies inside the step being taken (the
-  method of steps for delay equations). Outputs by BDF's dense output.
+  method of steps for delay equations). Outputs by BDF's dense output. SuperLU factorises in the
+  unknowns' own order (along the columns), not COLAMD's, whose ordering costs more than the
+  factorisation here.
 * Conservation: with inventory weights w (cell areas, band areas), w . f(y, t) = 0 for every y and
   every delayed input (the delayed deposit leaves band j as it enters the mirror column), and
   w . J = 0, so every BDF step and its dense output keep the alpha inventory of layer, bed and core
@@ -35,8 +44,9 @@ Discretisation (state y = [layer cells, bed band means]; orders in brackets):
   times y, plus the percolation flux's quadratic part S gammadot c_above c_below and the delayed
   inputs; the Jacobian is rebuilt only when BDF asks for one.
 
-A state held long enough has dep_j(t - tau_j) = dep_j(t) = b_j, and the layer's equations become
-:func:`.thick.thick_reference`'s: the long-time state is the steady reference on the same grid.
+A state held long enough has dep_j(t - tau_j) = dep_j(t) = b_j and delta_j = 0, and the layer's
+equations become :func:`.thick.thick_reference`'s: the long-time state is the steady reference on
+the same grid. Rejected designs and the numbers that decided: docs/thick.md section 7.
 """
 
 from __future__ import annotations
@@ -192,7 +202,7 @@ def _system_matrix(coef: Coefficients, c: np.ndarray, Phi: float, flux: np.ndarr
     deposit = (nh + i) * neta + (neta - 1)
     rate = flux / coef.bed_area
     bed = sp.csr_matrix((rate, (i, deposit)), shape=(nh, n_c))
-    jac = sp.bmat([[sp.diags(-inv_area) @ layer, None], [bed, sp.diags(-np.zeros(nh))]], format="csc")
+    jac = sp.bmat([[sp.diags(-inv_area) @ layer, None], [bed, sp.csr_matrix((nh, nh))]], format="csc")
     delayed = sp.csr_matrix((np.r_[W * inv_area[cell], -rate], (np.r_[cell, n_c + i], np.r_[band, i])),
                             shape=(n_c + nh, nh))
     return jac, delayed, deposit
