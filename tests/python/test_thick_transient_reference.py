@@ -62,7 +62,7 @@ def test_inventory_to_rounding_from_a_non_uniform_start(point):
 
 
 @pytest.mark.parametrize("point, grid, revolutions", [
-    ((0.36, 1.0, 5.0, 0.5, 0.5), GRID, 20.0),
+    ((0.36, 1.0, 5.0, 0.5, 0.5), GRID, 16.0),
     ((0.3, 1.0, 0.5, 0.5, 0.7), dict(nx=16, neta=6), 50.0),  # dead core r = 0.037, 2 bands without label
 ])
 def test_long_time_state_is_the_steady_reference(point, grid, revolutions):
@@ -81,9 +81,10 @@ def test_long_time_state_is_the_steady_reference(point, grid, revolutions):
 
 def test_time_error_falls_with_rtol():
     """Tolerance proportionality: against rtol = 1e-7, the error (max over outputs of index and bed
-    profile) falls by about a decade per decade of rtol (measured: 9.6e-3, 9.6e-4, 6.3e-5)."""
+    profile, first revolution) falls by about a decade per decade of rtol (measured: 9.6e-3, 9.6e-4,
+    6.4e-5 at rtol 1e-3, 1e-4, 1e-5)."""
     point = (0.36, 1.0, 5.0, 0.5, 0.5)
-    run = lambda rtol: thick_transient_reference(*point, 2.0, n_out=9, rtol=rtol, **GRID)
+    run = lambda rtol: thick_transient_reference(*point, 1.0, n_out=5, rtol=rtol, **GRID)
     ref = run(1e-7)
     err = []
     for rtol in (1e-3, 1e-5):
@@ -153,7 +154,7 @@ def test_lambda_zero_mixes_a_non_uniform_start_to_phi():
     point = (0.36, 0.0, 1.0, 0.4, 0.5)
     p = transient_problem(*point, **GRID)
     phi0 = _zero_mean_profile(p, 0.4, 0.3)
-    sol = thick_transient_reference(*point, 12.0, n_out=3, rtol=1e-5, phi0=phi0, **GRID)
+    sol = thick_transient_reference(*point, 8.0, n_out=3, rtol=1e-5, phi0=phi0, **GRID)
     assert sol["index"][0] > 0.1
     assert np.max(np.abs(_bed(sol)[-1] - 0.4)) < 1e-6 and np.max(np.abs(sol["c"] - 0.4)) < 1e-6
 
