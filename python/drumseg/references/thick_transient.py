@@ -348,5 +348,5 @@ def thick_transient_reference(eps: float, Lambda: float, Pe: float, Phi: float, 
             "revolution": times / (2.0 * math.pi), "index": index, "index_drum": index_drum,
             "x": np.sqrt(lab2[~inner]), "phi_alpha": bed[:, ~inner],
             "r_inner": np.sqrt(g.R**2 - 2.0 * g.Q(x1[inner]))[::-1], "phi_inner": bed[:, inner][:, ::-1],
-            "inventory_error": worst, "steps": steps, **counts, "tau": p.tau, "c": out[k - 1, : p.n_cells].reshape(nx, neta),
-            "areas": areas(g), "nx": nx, "neta": neta}
+            "inventory_error": worst, "steps": steps, **counts, "tau": p.tau,
+            "c": out[k - 1, : p.n_cells].reshape(nx, neta), "areas": areas(g), "nx": nx, "neta": neta}
