@@ -59,6 +59,7 @@ def test_inventory_to_rounding_from_a_non_uniform_start(point):
     assert sol["success"], sol["message"]
     assert sol["inventory_error"] < 1e-12
     assert sol["steps"] > 50  # many steps, each one checked
+    assert 0.0 <= sol["range"][0] and sol["range"][1] <= 1.0  # not enforced: a check at moderate Lambda Pe
 
 
 @pytest.mark.parametrize("point, grid, revolutions", [

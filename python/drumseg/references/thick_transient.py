@@ -330,7 +330,9 @@ def thick_transient_reference(eps: float, Lambda: float, Pe: float, Phi: float, 
     r_inner/phi_inner (fill > 1/2: bands without a label, by radius), inventory_error (max over
     steps and outputs of |inventory - start| / (Phi total)), steps, evaluations, jacobians,
     factorizations, tau (the bands' transit times), c (the last layer field, (nx, neta)), areas,
-    nx, neta."""
+    nx, neta, range (min, max of every composition at the outputs: nothing clips them, and BDF
+    is not bound-preserving; at a sorted front, Lambda 20, Pe 200, 48 x 16, rtol 1e-3, the bed
+    means reach -1.8e-4 and 1.012 in the first revolution)."""
     _check_run(revolutions, rtol, n_out)
     p = transient_problem(eps, Lambda, Pe, Phi, fill, nx, neta)
     y0 = _initial_state(p, phi0)
@@ -349,4 +351,5 @@ def thick_transient_reference(eps: float, Lambda: float, Pe: float, Phi: float, 
             "x": np.sqrt(lab2[~inner]), "phi_alpha": bed[:, ~inner],
             "r_inner": np.sqrt(g.R**2 - 2.0 * g.Q(x1[inner]))[::-1], "phi_inner": bed[:, inner][:, ::-1],
             "inventory_error": worst, "steps": steps, **counts, "tau": p.tau,
-            "c": out[k - 1, : p.n_cells].reshape(nx, neta), "areas": areas(g), "nx": nx, "neta": neta}
+            "c": out[k - 1, : p.n_cells].reshape(nx, neta), "areas": areas(g), "nx": nx, "neta": neta,
+            "range": (float(np.min(out[:k])), float(np.max(out[:k])))}
