@@ -10,10 +10,12 @@ revolutions at the default grid in < 2 s; bench/bench_thick_evolve.py is the cor
     r = run(0.36, 0.458, 11.4, 0.5, 0.5034, 20.0, nx=48, neta=16, rtol=1e-3)   # r["seconds"], ...
 
 Run alone (prints the load before and after, the median of --repeats runs, and with --accuracy the
-time-stepping error at this rtol against rtol = 1e-7 on the same grid):
+time-stepping error at this rtol against rtol = 1e-7 on the same grid; with --core, when the core
+has thick_evolve, it also times the core at --core-rtol on the same grid, interleaved with this
+side's runs, and with --accuracy the core's time error against its own rtol 1e-5):
 
     python bench/thick_transient_scipy.py [--repeats 3] [--revolutions 20] [--nx 48] [--neta 16]
-                                          [--rtol 1e-3] [--accuracy]
+                                          [--rtol 1e-3] [--accuracy] [--core [--core-rtol 1e-3]]
 
 Not the core's discretisation: the same grid size and tolerance, but first order in space on a
 uniform grid (the core: MUSCL on a sine-stretched x grid), and BDF's error control (atol = rtol on
@@ -72,10 +74,16 @@ def main() -> None:
     ap.add_argument("--neta", type=int, default=16)
     ap.add_argument("--rtol", type=float, default=1e-3)
     ap.add_argument("--accuracy", action="store_true", help="also the time error against rtol = 1e-7")
+    ap.add_argument("--core", action="store_true", help="also time _core.thick_evolve, interleaved")
+    ap.add_argument("--core-rtol", type=float, default=1e-3)
     args = ap.parse_args()
+    core = _core_evolve() if args.core else None
     print(f"before: {_load()} ({os.cpu_count()} cpus)")
-    runs = [run(**DEM_POINT, revolutions=args.revolutions, nx=args.nx, neta=args.neta, rtol=args.rtol)
-            for _ in range(args.repeats)]
+    runs, core_runs = [], []
+    for _ in range(args.repeats):
+        runs.append(run(**DEM_POINT, revolutions=args.revolutions, nx=args.nx, neta=args.neta, rtol=args.rtol))
+        if core is not None:
+            core_runs.append(_timed_core(core, args.revolutions, args.nx, args.neta, args.core_rtol))
     print(f"after:  {_load()}")
     r = runs[-1]
     secs = [x["seconds"] for x in runs]
@@ -91,6 +99,38 @@ def main() -> None:
         e = time_error(DEM_POINT, args.revolutions, args.nx, args.neta, args.rtol)
         print(f"  time error at rtol {args.rtol:g} against 1e-7 (same grid): index {e['index']:.2e}, "
               f"bed profile {e['phi_alpha']:.2e} (the rtol 1e-7 run: {e['tight_seconds']:.2f} s)")
+        print(f"  {_load()}")
+    if core is not None:
+        _report_core(core, core_runs, statistics.median(secs), args)
+
+
+def _core_evolve():
+    from drumseg import _core
+
+    if not hasattr(_core, "thick_evolve"):
+        raise SystemExit("--core: drumseg._core has no thick_evolve in this build")
+    return _core.thick_evolve
+
+
+def _timed_core(core, revolutions: float, nx: int, neta: int, rtol: float) -> dict:
+    t0 = time.perf_counter()
+    sol = core(**DEM_POINT, revolutions=revolutions, n_out=101, rtol=rtol, nx=nx, neta=neta)
+    return dict(sol, seconds=time.perf_counter() - t0)
+
+
+def _report_core(core, core_runs: list, scipy_median: float, args) -> None:
+    c = core_runs[-1]
+    secs = [x["seconds"] for x in core_runs]
+    print(f"core thick_evolve, same point and grid, rtol {args.core_rtol:g}: status {c['status']} ({c['message']})")
+    print(f"  wall: median {statistics.median(secs):.3f} s of {len(secs)} ({', '.join(f'{s:.3f}' for s in secs)}); "
+          f"steps {c['steps']}, rejected {c.get('rejected')}, factorisations {c.get('factorizations')}")
+    print(f"  SciPy / core wall time: {scipy_median / statistics.median(secs):.2f} (the SciPy side at rtol {args.rtol:g})")
+    if args.accuracy:
+        tight = _timed_core(core, args.revolutions, args.nx, args.neta, 1e-5)
+        e_i = float(np.max(np.abs(np.asarray(c["index"]) - np.asarray(tight["index"]))))
+        e_p = float(np.max(np.abs(np.asarray(c["phi_alpha"]) - np.asarray(tight["phi_alpha"]))))
+        print(f"  core time error at rtol {args.core_rtol:g} against 1e-5 (same grid): index {e_i:.2e}, "
+              f"bed profile {e_p:.2e} (the rtol 1e-5 run: {tight['seconds']:.2f} s)")
         print(f"  {_load()}")
 
 
