@@ -212,10 +212,7 @@ COMPARE_POINTS = [
     DEM,
     (0.2, 1.0, 5.0, 0.5, 0.3),
     (0.3, 1.0, 1.0, 0.4, 0.7),  # a dead core (r = 0.037) and bands without a label
-    # found on T's 8e5988c: the core's Newton fails (status -20) within the first 0.15 revolution at
-    # Lambda Pe = 10, on 24 x 8 to 48 x 16 at rtol 1e-3 (24 x 8 succeeds at 1e-4); the reference runs
-    pytest.param((0.2, 2.0, 5.0, 0.5, 0.3), marks=pytest.mark.xfail(
-        reason="core thick_evolve: Newton fails (status -20) at revolution ~0.1, Lambda 2, Pe 5, fill 0.3")),
+    (0.2, 2.0, 5.0, 0.5, 0.3),  # Lambda Pe = 10: the core's Newton failed here on T's 8e5988c, not on f7957f6
 ]
 COMPARE_REVOLUTIONS, COMPARE_OUT = 1.0, 5
 # (levels, refinement ratio, rtol) per solver: each one's time error well below its grid error
