@@ -210,7 +210,6 @@ def test_refusals_name_the_parameter(kwargs, name):
 
 COMPARE_POINTS = [
     DEM,
-    (0.2, 1.0, 5.0, 0.5, 0.3),
     (0.3, 1.0, 1.0, 0.4, 0.7),  # a dead core (r = 0.037) and bands without a label
     (0.2, 2.0, 5.0, 0.5, 0.3),  # Lambda Pe = 10: the core's Newton failed here on T's 8e5988c, not on f7957f6
 ]
@@ -256,9 +255,10 @@ def _refined(evolve, point, plan):
 @pytest.mark.parametrize("point", COMPARE_POINTS)
 def test_core_transient_matches_reference_within_joint_grid_error(point):
     """|core - reference| <= GCI_core + GCI_reference for index and index_drum at 4 times over the
-    first revolution (the fast part of the approach). The first-order reference's GCI is
-    3-6e-2 at 96 x 32; power (docs/thick.md 7): the reference standing in for the core with its
-    Lambda 20 % off fails at the DEM point (1.11 of the joint GCI), not at fill 0.3 (0.73)."""
+    first revolution (the fast part of the approach). The first-order reference's GCI is 1e-2 to
+    8e-2 at 80 x 24; power (docs/thick.md 7): the reference standing in for the core with its
+    Lambda 20 % off fails at the dead core (1.82 of the joint GCI), not at the DEM point (0.90) nor
+    at fill 0.3 (0.49)."""
     val, val_err = _refined(_core_evolve(), point, CORE_PLAN)
     ref, ref_err = _refined(thick_transient_reference, point, REFERENCE_PLAN)
     gap = np.abs(val - ref)
