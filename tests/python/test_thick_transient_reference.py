@@ -215,9 +215,10 @@ COMPARE_POINTS = [
 ]
 COMPARE_REVOLUTIONS, COMPARE_OUT = 1.0, 5
 # (levels, refinement ratio, rtol) per solver: each one's time error well below its grid error
-# (the reference's time error at rtol 1e-5 ~6e-5 on 24 x 8, the core's at 1e-3 ~1e-4 at 48 x 16);
-# the core's finest grid 48 x 16 keeps its three runs near 2 s a point on a loaded machine
-REFERENCE_PLAN = (((20, 6), (40, 12), (80, 24)), 2.0, 1e-5)
+# (the reference's at rtol 1e-4 ~1e-3 over the first revolution on 24 x 8, a tenth of its GCI or
+# less, and the worst gap/GCI moves by < 0.02 from rtol 1e-5; the core's at 1e-3 ~1e-4); the
+# core's finest grid 48 x 16 keeps its three runs near 2 s a point on a loaded machine
+REFERENCE_PLAN = (((20, 6), (40, 12), (80, 24)), 2.0, 1e-4)
 CORE_PLAN = (((24, 8), (36, 12), (48, 16)), 1.5, 1e-3)
 
 
