@@ -8,6 +8,7 @@ void bind_solve(py::module_& m);
 void bind_batch(py::module_& m);
 void bind_thick(py::module_& m);
 void bind_evolve(py::module_& m);
+void bind_thick_evolve(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
     m.doc() = "drumseg C++ core: closure, species ODE, loading shooting, velocity, metrics, thick layer";
@@ -17,4 +18,5 @@ PYBIND11_MODULE(_core, m) {
     bind_batch(m);
     bind_thick(m);
     bind_evolve(m);
+    bind_thick_evolve(m);
 }

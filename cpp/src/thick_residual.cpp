@@ -64,6 +64,7 @@ ThickResidual::ThickResidual(const ThickGrid& grid, const ThickParams& params) :
     ge_.resize(g_.cells());
     gx_.resize(g_.cells());
     dep_.resize(g_.nh);
+    in_.resize(g_.nh);
     make_scale();
 }
 
@@ -76,7 +77,7 @@ void ThickResidual::slopes(const double* c) {
         // Below the bottom cell: for x > 0 the value where J = 0, which is also what is deposited;
         // for x < 0 the entering composition, what the mirrored column deposited.
         if (deposits) dep_[i - g_.nh] = zero_flux_value(last, kb_[i], bottom, true);
-        const Lin& below_last = deposits ? dep_[i - g_.nh] : dep_[g_.mirror(i) - g_.nh];
+        const Lin& below_last = deposits ? dep_[i - g_.nh] : in_[g_.mirror(i) - g_.nh];
         for (int j = 0; j < n; ++j) {
             const Lin& cj = cells_[g_.cell(i, j)];
             const Lin a = j == 0 ? difference(zero_flux_value(cj, kb_[i], top, false), cj, top)
@@ -87,6 +88,14 @@ void ThickResidual::slopes(const double* c) {
         }
     };
     for (int i = g_.nh; i < g_.nx; ++i) column(i, true);  // first: the deposits feed the columns x < 0
+    for (int k = 0; k < g_.nh; ++k) {
+        if (!p_.transient()) {
+            in_[k] = dep_[k];  // steady: the bed circle returns what it received
+        } else {
+            in_[k] = dep_[k] * p_.inflow_b[k];  // every index kept (also for b = 0): a fixed pattern
+            in_[k].v += p_.inflow_a[k];
+        }
+    }
     for (int i = 0; i < g_.nh; ++i) column(i, false);
     for (int i = 0; i < g_.nx; ++i)
         for (int j = 0; j < n; ++j) {
@@ -101,7 +110,7 @@ void ThickResidual::slopes(const double* c) {
 }
 
 void ThickResidual::add(int row, double coef, const Lin& value, double* R, std::vector<Triplet>* J) const {
-    if (row == 0) return;  // replaced by the inventory
+    if (row == 0 && !p_.transient()) return;  // replaced by the inventory (steady state)
     R[row] += coef * value.v;
     if (J)
         for (int e = 0; e < value.n; ++e) J->push_back({row, value.idx[e], coef * value.d[e]});
@@ -139,8 +148,9 @@ void ThickResidual::interface_faces(double* R, std::vector<Triplet>* J) const {
     const int n = g_.neta;
     for (int i = 0; i < g_.nx; ++i) {
         // x > 0: out with what the bottom cell deposits; x < 0: in (F < 0) with what the mirrored
-        // column deposited, carried along its bed circle (THICK_LAYER.md 3, steady state).
-        const Lin& value = i >= g_.nh ? dep_[i - g_.nh] : dep_[g_.mirror(i) - g_.nh];
+        // column deposited, carried along its bed circle (THICK_LAYER.md 3; in the transient what the
+        // tube releases).
+        const Lin& value = i >= g_.nh ? dep_[i - g_.nh] : in_[g_.mirror(i) - g_.nh];
         add(static_cast<int>(g_.cell(i, n - 1)), -g_.fe(i, n), value, R, J);
     }
 }
@@ -173,7 +183,8 @@ void ThickResidual::evaluate(const double* c, double* R, double* c_dep, std::vec
     x_faces(R, J);
     eta_faces(R, J);
     interface_faces(R, J);
-    inventory_row(R, J, rest);
+    if (!p_.transient()) inventory_row(R, J, rest);
+    else if (rest) std::fill(rest, rest + g_.cells(), 0.0);
     if (c_dep)
         for (int k = 0; k < g_.nh; ++k) c_dep[k] = dep_[k].v;
 }
@@ -202,7 +213,7 @@ void ThickResidual::make_scale() {
         scale_[g_.cell(i, g_.neta - 1)] += std::fabs(g_.fe(i, g_.neta));
     }
     const ThickGeometry& geo = g_.geometry;
-    scale_[0] = p_.Phi * geo.fill * M_PI * geo.R * geo.R;
+    if (!p_.transient()) scale_[0] = p_.Phi * geo.fill * M_PI * geo.R * geo.R;  // the inventory row
 }
 
 }  // namespace drumseg

@@ -109,46 +109,83 @@ def _thin(mixture: Mixture, Phi, drum: Drum, revolutions: float, phi0, n_out: in
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
+#: rtol when none is given: the thin scenes' deposition-half ODE tolerance, and the thick transient's
+#: local error per step (RMS over the layer's cells; a second-order method: the index's error over a
+#: transient is about rtol / 10, docs/evolve.md "The thick layer's transient").
+DEFAULT_RTOL = {"thin": 1e-8, "thick": 1e-3}
+
+
 def _thick(mixture, Phi, drum: Drum, revolutions: float, phi0, n_out: int, rtol: float):
     """The thick-layer transient (THICK_LAYER.md section 3) of the core's thick_evolve."""
     import xarray as xr
 
-    if not hasattr(_core, "thick_evolve"):
-        raise ValueError("mixture: evolve does not run the thick-layer scene yet (its transient solver, "
-                         "THICK_LAYER.md section 3, is not built: issue 19); every thin-layer scene evolves")
     p = dict(getattr(mixture, "params", {}))
     missing = [k for k in ("eps", "Lambda", "Pe") if k not in p]
     if missing:
         raise ValueError(f"a thick-layer mixture needs {', '.join(missing)} (Mixture.thick(eps=, Lambda=, Pe=))")
     if Phi is None:
         raise ValueError("Phi must be given (in (0, 1), the drum's mean composition)")
-    start = None if phi0 is None else np.asarray(phi0, dtype=np.float64)
+    start = None
+    if phi0 is not None:
+        try:
+            start = np.asarray(phi0, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"phi0 must be an array of real numbers (one per bed tube, nx / 2), got {phi0!r}") \
+                from None
     r = _core.thick_evolve(p["eps"], p["Lambda"], p["Pe"], Phi, drum.fill, revolutions, n_out=n_out, rtol=rtol,
                            phi0=start)
-    data = {"index": ("revolution", np.asarray(r["index"]), {"long_name": "index over the bed"}),
-            "index_drum": ("revolution", np.asarray(r["index_drum"]), {"long_name": "index over the cross-section"}),
-            "phi_alpha": (("revolution", "x"), np.asarray(r["phi_alpha"]), {"long_name": "bed composition (arc means)"})}
-    ds = xr.Dataset(data, coords={"revolution": np.asarray(r["revolution"]), "x": np.asarray(r["x"])},
-                    attrs={"model": "thick layer (THICK_LAYER.md)", "scene": "thick", "mixture": repr(mixture),
-                           "Phi": Phi, "fill": drum.fill, "revolutions": revolutions, "rtol": rtol,
-                           "status": int(r["status"]), "success": int(bool(r["success"])), "message": r["message"],
-                           "inventory_error": float(r["inventory_error"])})
+    data = {
+        "index": ("revolution", r["index"], {"long_name": "index over the bed (tube means, dead core at Phi), "
+                                             "MODEL.md section 7"}),
+        "index_drum": ("revolution", r["index_drum"], {"long_name": "index over the cross-section (layer "
+                                                       "included)"}),
+        "phi_alpha": (("revolution", "x"), r["phi_alpha"], {"long_name": "bed composition: each tube's mean "
+                                                            "content, its circle's arc mean (THICK_LAYER.md 5)"}),
+        "phi_steady": ("x", r["phi_steady"], {"long_name": "the steady bed of the same grid and inventory "
+                                              "(thick_solve)"}),
+        "index_steady": ((), float(r["index_steady"]), {"long_name": "the steady index (thick_solve, same grid)"}),
+        "index_drum_steady": ((), float(r["index_drum_steady"]), {"long_name": "the steady index over the "
+                                                                  "cross-section"}),
+        "index_start": ((), float(r["index_start"]), {"long_name": "index of the starting bed"}),
+        "tube_area": ("tube", r["tube_area"], {"long_name": "bed area of the tube", "units": "L^2"}),
+        "tube_flux": ("tube", r["tube_flux"], {"long_name": "volume flux through the tube", "units": "L^2 omega"}),
+        "tau": ("tube", r["tube_tau"], {"long_name": "transit time of the tube in the bed", "units": "1/omega"}),
+    }
+    coords = {"revolution": ("revolution", r["revolution"], {"long_name": "t omega / (2 pi)"}),
+              "x": ("x", r["x"], {"long_name": "bed circle label (THICK_LAYER.md 5)"}),
+              "tube_x1": ("tube", r["tube_x1"], {"long_name": "where the tube's circle meets the interface"})}
+    if r["r_inner"].size:
+        data["phi_inner"] = (("revolution", "r_inner"), r["phi_inner"],
+                             {"long_name": "tubes wholly below the surface's level (fill > 1/2), by radius"})
+        coords["r_inner"] = ("r_inner", r["r_inner"], {"long_name": "radius / L"})
+    attrs = {"model": "thick layer, transient (THICK_LAYER.md 3; docs/evolve.md)", "scene": "thick",
+             "mixture": repr(mixture), "Phi": Phi, "fill": drum.fill, "revolutions": revolutions, "rtol": rtol,
+             "status": int(r["status"]), "success": int(bool(r["success"])), "message": r["message"],
+             "inventory_error": float(r["inventory_error"]), "steady_status": int(r["steady_status"]),
+             "nx": int(r["nx"]), "neta": int(r["neta"]), "steps": int(r["steps"]), "rejected": int(r["rejected"]),
+             "factorizations": int(r["factorizations"]), "evaluations": int(r["evaluations"])}
+    ds = xr.Dataset(data, coords=coords, attrs=attrs)
     return _with_rise_times(ds)
 
 
 def _with_rise_times(ds):
-    """t50, t63, t90 of a series whose last value is taken as the plateau (thick runs: no fixed point at hand)."""
+    """t50, t63, t90 of the series against the steady index of the same grid (the fixed point the
+    transient settles on; the last index when the steady solve failed)."""
     from .measurement.clock import rise_times
 
-    t = rise_times(ds["revolution"].values, ds["index"].values, plateau=float(ds["index"].values[-1]))
+    steady = float(ds["index_steady"])
+    plateau, what = (steady, "the steady index") if np.isfinite(steady) else \
+        (float(ds["index"].values[-1]), "the last index: the steady solve failed")
+    t = rise_times(ds["revolution"].values, ds["index"].values, plateau=plateau)
     for k in ("t50", "t63", "t90"):
-        ds[k] = ((), t[k], {"long_name": f"revolutions to {k[1:]} % of the rise (plateau: the last index)",
+        ds[k] = ((), t[k], {"long_name": f"revolutions to {k[1:]} % of the rise (plateau: {what})",
                             **({"note": t["note"]} if not np.isfinite(t[k]) else {})})
+    ds.attrs["t_note"] = t["note"]
     return ds
 
 
 def evolve(mixture: Mixture, Phi: Optional[float] = 0.5, drum: Drum = Drum(fill=0.5), revolutions: float = 10.0,
-           *, phi0: Union[None, np.ndarray, Callable] = None, n_out: int = 101, rtol: float = 1e-8,
+           *, phi0: Union[None, np.ndarray, Callable] = None, n_out: int = 101, rtol: Optional[float] = None,
            cells: int = 200, steps_per_revolution: float = 100.0, method: str = "auto"):
     """The bed's approach to steady segregation from a mixed (or given) start, against revolutions.
 
@@ -164,11 +201,14 @@ def evolve(mixture: Mixture, Phi: Optional[float] = 0.5, drum: Drum = Drum(fill=
         Length of the run, in turns of the drum (> 0).
     phi0 : array or callable, optional
         The starting bed, one value per bed cell (:func:`bed_cells`), or a function of their ``x``;
-        default: uniform at Phi. Its bed mean must equal Phi (the inventory is conserved).
+        default: uniform at Phi. Its bed mean must equal Phi (the inventory is conserved). Thick
+        layer: an array, one value per bed tube (nx / 2, ordered like the result's ``tube_x1``),
+        whose area-weighted mean is Phi (the layer starts at Phi).
     n_out : int
         Output times, evenly spaced from 0 to ``revolutions``.
-    rtol : float
-        The deposition half's ODE tolerance (the core's), in (0, 1).
+    rtol : float, optional
+        Thin layer: the deposition half's ODE tolerance (the core's), default 1e-8. Thick layer: the
+        local error per time step (RMS over the layer's cells), default 1e-3, in [1e-10, 0.1].
     cells : int
         Bed cells (thin layer): the profile's resolution; the index converges as cells^-2.
     steps_per_revolution : float
@@ -189,8 +229,9 @@ def evolve(mixture: Mixture, Phi: Optional[float] = 0.5, drum: Drum = Drum(fill=
         Phi = checks.real(Phi, "Phi", "frac", "the drum's mean composition of alpha")
     revolutions = checks.real(revolutions, "revolutions", "pos", "length of the run in turns of the drum")
     n_out = checks.integer(n_out, "n_out", minimum=2)
-    rtol = checks.rtol(rtol)
-    if getattr(mixture, "scene", None) == "thick":
+    thick = getattr(mixture, "scene", None) == "thick"
+    rtol = checks.rtol(DEFAULT_RTOL["thick" if thick else "thin"] if rtol is None else rtol)
+    if thick:
         return _thick(mixture, Phi, drum, revolutions, phi0, n_out, rtol)
     if not isinstance(mixture, Mixture):
         raise ValueError(f"mixture must be a drumseg.Mixture, got {type(mixture).__name__}")

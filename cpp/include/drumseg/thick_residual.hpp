@@ -29,6 +29,14 @@ namespace drumseg {
 struct ThickParams {
     double Lambda = 0.0, Pe = 1.0, Phi = 0.5;
     bool limited = true;  // false: zero slopes, the first-order scheme (a start for strong segregation)
+    // The transient's mode (thick_evolve.hpp), when both are given (grid.nh values each, read at every
+    // evaluate): the composition entering column nh - 1 - k is inflow_a[k] + inflow_b[k] * (tube k's
+    // deposit at c) (what the bed tube releases, in part this step's own deposit when the tube is
+    // shorter than a step) instead of the deposit itself, and row 0 is a cell balance like every other
+    // row (no inventory row: R is then the rate of change of alpha in each cell, d(area c)/dt).
+    const double* inflow_a = nullptr;
+    const double* inflow_b = nullptr;
+    bool transient() const { return inflow_a && inflow_b; }
 };
 
 struct Triplet {
@@ -56,7 +64,7 @@ private:
     ThickParams p_;
     std::vector<double> seg_, dif_, kb_;  // per column: S gamma dx, D gamma dx / delta, S delta / D
     std::vector<double> scale_;
-    std::vector<Lin> cells_, ge_, gx_, dep_;
+    std::vector<Lin> cells_, ge_, gx_, dep_, in_;  // in_: what enters column nh - 1 - k
 
     void slopes(const double* c);
     void add(int row, double coef, const Lin& value, double* R, std::vector<Triplet>* J) const;

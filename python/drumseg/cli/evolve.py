@@ -30,7 +30,9 @@ def _options(p) -> None:
                         "times (with errors) beside the prediction, and its series in the plot")
     p.add_argument("--n-out", dest="n_out", type=int, default=101, help="output times (default 101)")
     p.add_argument("--cells", type=int, default=200, help="bed cells of the thin-layer transient (default 200)")
-    p.add_argument("--rtol", type=float, default=1e-8, help="the deposition half's ODE tolerance (default 1e-8)")
+    p.add_argument("--rtol", type=float, default=None,
+                   help="thin scenes: the deposition half's ODE tolerance (default 1e-8); thick: the local error per "
+                        "time step (default 1e-3)")
     p.set_defaults(func=run)
 
 
@@ -52,7 +54,10 @@ def _summary(ds) -> dict:
            "fill": ds.attrs.get("fill"), "success": bool(ds.attrs.get("success")), "message": ds.attrs.get("message"),
            "revolution": [float(v) for v in ds["revolution"].values],
            "index": [_finite_or_none(float(v)) for v in ds["index"].values]}
-    for k in ("t50", "t63", "t90", "index_steady"):
+    if "index_drum" in ds:  # the thick layer: the index over the whole cross-section too
+        out["index_drum"] = [_finite_or_none(float(v)) for v in ds["index_drum"].values]
+        out["inventory_error"] = ds.attrs.get("inventory_error")
+    for k in ("t50", "t63", "t90", "index_steady", "index_drum_steady"):
         if k in ds:
             out[k] = _finite_or_none(float(ds[k]))
     if "t_note" in ds.attrs and ds.attrs["t_note"]:

@@ -1,0 +1,78 @@
+#include "drumseg/thick_evolve_tube.hpp"
+
+#include <algorithm>
+
+namespace drumseg {
+
+BedTube::BedTube(double tau, double initial) : tau_(tau) { q_.push_back({tau, initial}); }
+
+double BedTube::content() const {
+    double s = 0.0;
+    for (const Parcel& p : q_) s += p.d * p.m;
+    return s;
+}
+
+double BedTube::point(double s, double newest) const {
+    double start = 0.0, prev_mid = 0.0, prev_m = 0.0;
+    bool first = true;
+    for (const Parcel& p : q_) {
+        const double mid = start + 0.5 * p.d;
+        if (s <= mid) {
+            if (first) return p.m;
+            const double w = (s - prev_mid) / (mid - prev_mid);
+            return (1.0 - w) * prev_m + w * p.m;
+        }
+        prev_mid = mid;
+        prev_m = p.m;
+        first = false;
+        start += p.d;
+    }
+    // Past the newest midpoint: towards the deposit at the newest end (start = the total duration).
+    if (!(start > prev_mid)) return newest;
+    const double w = std::clamp((s - prev_mid) / (start - prev_mid), 0.0, 1.0);
+    return (1.0 - w) * prev_m + w * newest;
+}
+
+double BedTube::integral(double s) const {
+    double sum = 0.0;
+    for (const Parcel& p : q_) {
+        if (s <= 0.0) break;
+        const double take = std::min(s, p.d);
+        sum += take * p.m;
+        s -= take;
+    }
+    return sum;
+}
+
+void BedTube::range(double s, double& lo, double& hi) const {
+    lo = 1.0;
+    hi = 0.0;
+    for (const Parcel& p : q_) {
+        lo = std::min(lo, p.m);
+        hi = std::max(hi, p.m);
+        s -= p.d;
+        if (s <= 0.0) break;
+    }
+}
+
+void BedTube::advance(double dt, double mean) {
+    q_.push_back({dt, mean});
+    double out = dt;
+    while (out > 0.0 && q_.size() > 1) {
+        Parcel& p = q_.front();
+        if (p.d <= out) {
+            out -= p.d;
+            q_.pop_front();
+        } else {
+            p.d -= out;
+            out = 0.0;
+        }
+    }
+    // Rounding: the durations add up to tau to the last bits; keep the sum exactly tau so that
+    // mean() and the tube's inventory stay consistent (the correction is ~1e-16 tau).
+    double total = 0.0;
+    for (const Parcel& p : q_) total += p.d;
+    q_.back().d += tau_ - total;
+}
+
+}  // namespace drumseg
