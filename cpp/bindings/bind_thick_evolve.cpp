@@ -92,7 +92,7 @@ void bind_thick_evolve(py::module_& m) {
         },
         py::arg("eps"), py::arg("Lambda"), py::arg("Pe"), py::arg("Phi"), py::arg("fill"), py::arg("revolutions"),
         py::arg("n_out") = 101, py::arg("rtol") = 1e-3, py::arg("phi0") = py::none(), py::arg("nx") = 0,
-        py::arg("neta") = 0, py::arg("dt_max") = 0.25, py::arg("max_steps") = 1000000,
+        py::arg("neta") = 0, py::arg("dt_max") = 1.0, py::arg("max_steps") = 1000000,
         "The thick-layer transient (THICK_LAYER.md 3): from c = Phi in the layer and the bed tubes at Phi (or "
         "phi0, one value per tube, bed mean Phi), n_out outputs evenly spaced over `revolutions`: index (bed), "
         "index_drum (section), phi_alpha (n_out x labelled tubes: each tube's mean content), phi_inner (tubes "

@@ -42,8 +42,10 @@ public:
         res_.evaluate(c.data(), Rt_.data(), dep.data(), nullptr);
         ++evaluations;
     }
-    // Solves the stage from the predictor in c. On success c, R, dep are the solution's, and the
-    // stage equation holds with R evaluated at c up to max |G| h / area <= ntol (see correct()).
+    // Solves the stage from the predictor in c by chord steps d = -(J - area / h)^-1 G, at least one
+    // (so that a predictor's error in the stiff cells is removed by the implicit matrix, never
+    // accepted because its residual looks small), until the last step is <= ntol in every cell. On
+    // success c, R, dep and G are the evaluation at the returned c.
     bool solve(const std::vector<double>& cn, const std::vector<double>* extra, double h, std::vector<double>& c,
                std::vector<double>& R, std::vector<double>& dep) {
         const int n = static_cast<int>(g_.cells());
@@ -53,37 +55,43 @@ public:
             ++refactors;
         }
         double prev = std::numeric_limits<double>::infinity();
-        Eigen::VectorXd rhs(n);
+        Eigen::VectorXd rhs(n), d(n);
         for (int it = 0; it < 40; ++it) {
             res_.evaluate(c.data(), R.data(), dep.data(), nullptr);
             ++evaluations;
-            double sum = 0.0;  // RMS over cells of the change a fixed-point update would make
             for (int k = 0; k < n; ++k) {
                 G_[k] = R[k] - g_.area[k] * (c[k] - cn[k]) / h + (extra ? (*extra)[k] : 0.0);
-                const double e = G_[k] * h / g_.area[k];
-                sum += e * e;
+                rhs[k] = -G_[k];
             }
-            const double err = std::sqrt(sum / n);
-            if (!std::isfinite(err)) return false;
-            if (err <= ntol_) return in_bounds(c);
-            if (err > 0.5 * prev) {  // slow: a fresh Jacobian at this iterate
+            if (it > 0 && prev <= ntol_) return in_bounds(c);
+            d = jac_.solve(rhs);
+            double step = d.lpNorm<Eigen::Infinity>();
+            if (!std::isfinite(step)) return false;
+            if (it > 0 && step > 0.5 * prev) {  // slow: a fresh Jacobian at this iterate
                 if (refactors >= 2 || !refactor(c, h)) return false;
                 ++refactors;
+                d = jac_.solve(rhs);
+                step = d.lpNorm<Eigen::Infinity>();
+                if (!std::isfinite(step)) return false;
             }
-            prev = err;
-            for (int k = 0; k < n; ++k) rhs[k] = -G_[k];
-            const Eigen::VectorXd d = jac_.solve(rhs);
-            if (!d.allFinite()) return false;
+            prev = step;
             for (int k = 0; k < n; ++k) c[k] += d[k];
         }
         return false;
     }
-    // After the last stage: c += h G / area, so that area (c - c_n) / h = R + extra holds exactly with
-    // the R (and deposits) evaluated at the solve's c: the layer's change is then exactly the step's
-    // quadrature of the fluxes, the tubes' bookkeeping matches it, and the inventory holds to
-    // rounding (a change of at most ntol per cell).
-    void correct(std::vector<double>& c, double h) const {
-        for (std::size_t k = 0; k < g_.cells(); ++k) c[k] += h * G_[k] / g_.area[k];
+    // After the last stage: the layer's change must be exactly the step's quadrature of the fluxes
+    // (which the tubes' bookkeeping matches) for the inventory to hold to rounding; the Newton
+    // residual G leaves it short by h sum(G), an amount of alpha (|.| <= ntol times the layer's area).
+    // It is put back uniformly, c += h sum(G) / sum(area), a shift <= ntol. (Not cell by cell,
+    // c += h G / area: that is an explicit step, which multiplies the iterate's error in the stiff
+    // cells by h J / area, thousands at the thin ends.)
+    void conserve(std::vector<double>& c, double h) const {
+        double defect = 0.0, area = 0.0;
+        for (std::size_t k = 0; k < g_.cells(); ++k) {
+            defect += h * G_[k];
+            area += g_.area[k];
+        }
+        for (double& v : c) v += defect / area;
     }
     // The stiff filter of an error estimate e (Hairer & Wanner II, IV.8; Shampine): e <- (area - h J)^-1 area e
     // with the current factorisation of J - area / h. The raw estimate GAMMA dt (f2 - f1) is dominated by
@@ -141,7 +149,7 @@ public:
             tubes_.emplace_back(g.bed_area[k] / g.bed_flux[k], o.phi0 ? (*o.phi0)[k] : p.Phi);
         dep_.resize(g.nh);
         st_.deposits(c_, dep_);
-        for (auto* v : {&c1_, &c2_, &R1_, &R2_, &extra_, &f_, &e_}) v->assign(n, 0.0);
+        for (auto* v : {&c1_, &c2_, &R1_, &R2_, &extra_, &e_}) v->assign(n, 0.0);
         for (auto* v : {&dep1_, &dep2_, &in1_, &over_, &known_}) v->assign(g.nh, 0.0);
         const ThickGeometry& geo = g.geometry;
         grains_ = geo.fill * M_PI * geo.R * geo.R;
@@ -214,8 +222,7 @@ private:
     Stages st_;
     std::vector<BedTube> tubes_;
     std::vector<double> c_, dep_;  // the layer now and its deposits
-    std::vector<double> c1_, c2_, R1_, R2_, extra_, f_, e_, dep1_, dep2_, in1_, over_, known_;
-    bool have_rate_ = false;  // f_: the last step's rate dc/dt (a predictor)
+    std::vector<double> c1_, c2_, R1_, R2_, extra_, e_, dep1_, dep2_, in1_, over_, known_;
     double grains_ = 0.0, inventory0_ = 0.0;
 
     double inventory() const {
@@ -225,39 +232,24 @@ private:
         return s;
     }
 
-    // What each tube releases over the step [t, t + step] (its oldest `step` of content, and for
-    // tau < step the first step - tau of this step's own parcel): the stage values in1 (at
-    // t + GAMMA step) and in2 (at t + step) with (1 - GAMMA) in1 + GAMMA in2 = the released mean,
-    // so the layer receives exactly what the tube gives up.
+    // What each tube releases over the step [t, t + step] is its oldest `step` of content (for
+    // tau < step, all of it and the first step - tau of this step's own parcel), of mean m; the layer
+    // gets it as the stage values in1 (at t + GAMMA step) and in2 (at t + step) with
+    // (1 - GAMMA) in1 + GAMMA in2 = m, so it receives exactly what the tube gives up. in1 = in2 = m:
+    // the release's exact integral over the step, its distribution inside the step left out (second
+    // order where the layer's response is slow; point values from the parcels with in2 =
+    // (m - (1 - GAMMA) in1) / GAMMA were tried and are unstable at steps of ~1/omega: the 1/GAMMA
+    // multiplies any mismatch between the parcels' point values and their means, round the loop
+    // layer -> tube -> layer, until Lambda = 0 left c = Phi by 1e-5 after 5 revolutions).
+    // A tube shorter than the step releases part of this step's own deposit, unknown before the
+    // stages: stage 1 takes it at the deposit now (dep_n), and stage 2's in2 closes the balance with
+    // the step's own quadrature mean of the deposit, linear in stage 2's deposit (implicit).
     void stage1_inflow(double step) {
-        const double h = GAMMA * step;
         for (int k = 0; k < g_.nh; ++k) {
             const BedTube& tube = tubes_[k];
-            const double tau = tube.tau();
-            over_[k] = std::max(0.0, step - tau);
-            known_[k] = tube.integral(std::min(step, tau));
-            if (over_[k] > 0.0) {
-                // Part of the window is this step: in1 between the deposit now and stage 1's.
-                if (h <= tau) {
-                    st_.a()[k] = tube.point(h, dep_[k]);
-                    st_.b()[k] = 0.0;
-                } else {
-                    const double theta = (h - tau) / h;
-                    st_.a()[k] = (1.0 - theta) * dep_[k];
-                    st_.b()[k] = theta;
-                }
-                continue;
-            }
-            const double m = known_[k] / step, p1 = tube.point(h, dep_[k]);
-            const double p2 = (m - (1.0 - GAMMA) * p1) / GAMMA;
-            double lo, hi;
-            tube.range(step + 0.5 * step, lo, hi);
-            lo = std::min(lo, dep_[k]);
-            hi = std::max(hi, dep_[k]);
-            // At a front in the history the two point values could leave the range of what the
-            // tube holds: then both the mean (first order there, still exact in what is released).
-            const bool bounded = p1 >= lo && p1 <= hi && p2 >= lo - 1e-12 && p2 <= hi + 1e-12;
-            st_.a()[k] = bounded ? p1 : m;
+            over_[k] = std::max(0.0, step - tube.tau());
+            known_[k] = tube.integral(std::min(step, tube.tau()));
+            st_.a()[k] = (known_[k] + over_[k] * dep_[k]) / step;
             st_.b()[k] = 0.0;
         }
     }
@@ -276,19 +268,22 @@ private:
         const int n = static_cast<int>(g_.cells());
         const double h = GAMMA * step;
         stage1_inflow(step);
-        for (int k = 0; k < n; ++k) c1_[k] = c_[k] + (have_rate_ ? h * f_[k] : 0.0);
+        // Predictors from this step's own states only (c_n, then stage 1's slope): a predictor from the
+        // last step's rate carries that step's Newton error (<= ntol) into this one, a noise that then
+        // never dies out (Lambda = 0 left c = Phi by ~1e-6).
+        c1_ = c_;
         if (!st_.solve(c_, nullptr, h, c1_, R1_, dep1_)) return false;
         stage2_inflow(step);
         for (int k = 0; k < n; ++k) {
             extra_[k] = (1.0 - GAMMA) / GAMMA * R1_[k];
-            c2_[k] = c_[k] + step * R1_[k] / g_.area[k];
+            c2_[k] = c_[k] + (c1_[k] - c_[k]) / GAMMA;
         }
         if (!st_.solve(c_, &extra_, h, c2_, R2_, dep2_)) return false;
         for (int k = 0; k < g_.nh; ++k) {
             const double in2 = st_.a()[k] + st_.b()[k] * dep2_[k];
             if (!(in2 >= -1e-9 && in2 <= 1.0 + 1e-9)) return false;
         }
-        st_.correct(c2_, h);
+        st_.conserve(c2_, h);
         // The embedded first-order estimate: c_n + step f1 against the step's c, = GAMMA step (f2 - f1).
         for (int k = 0; k < n; ++k) e_[k] = GAMMA * step * (R2_[k] - R1_[k]) / g_.area[k];
         st_.filter(e_);
@@ -301,8 +296,6 @@ private:
     void accept(double step) {
         const int n = static_cast<int>(g_.cells());
         for (int k = 0; k < g_.nh; ++k) tubes_[k].advance(step, (1.0 - GAMMA) * dep1_[k] + GAMMA * dep2_[k]);
-        for (int k = 0; k < n; ++k) f_[k] = (c2_[k] - c_[k]) / step;
-        have_rate_ = true;
         c_.swap(c2_);
         st_.deposits(c_, dep_);
         ++r_.steps;

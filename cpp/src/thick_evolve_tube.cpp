@@ -12,27 +12,6 @@ double BedTube::content() const {
     return s;
 }
 
-double BedTube::point(double s, double newest) const {
-    double start = 0.0, prev_mid = 0.0, prev_m = 0.0;
-    bool first = true;
-    for (const Parcel& p : q_) {
-        const double mid = start + 0.5 * p.d;
-        if (s <= mid) {
-            if (first) return p.m;
-            const double w = (s - prev_mid) / (mid - prev_mid);
-            return (1.0 - w) * prev_m + w * p.m;
-        }
-        prev_mid = mid;
-        prev_m = p.m;
-        first = false;
-        start += p.d;
-    }
-    // Past the newest midpoint: towards the deposit at the newest end (start = the total duration).
-    if (!(start > prev_mid)) return newest;
-    const double w = std::clamp((s - prev_mid) / (start - prev_mid), 0.0, 1.0);
-    return (1.0 - w) * prev_m + w * newest;
-}
-
 double BedTube::integral(double s) const {
     double sum = 0.0;
     for (const Parcel& p : q_) {
@@ -42,17 +21,6 @@ double BedTube::integral(double s) const {
         s -= take;
     }
     return sum;
-}
-
-void BedTube::range(double s, double& lo, double& hi) const {
-    lo = 1.0;
-    hi = 0.0;
-    for (const Parcel& p : q_) {
-        lo = std::min(lo, p.m);
-        hi = std::max(hi, p.m);
-        s -= p.d;
-        if (s <= 0.0) break;
-    }
 }
 
 void BedTube::advance(double dt, double mean) {

@@ -32,7 +32,7 @@ struct ThickEvolveOptions {
     int nx = 0, neta = 0;             // 0: the default grid (thick_solve.hpp)
     double rtol = 1e-3;               // local error per step, RMS over the layer's cells (composition)
     std::size_t n_out = 101;          // output times, evenly spaced from 0 to `revolutions`
-    double dt_max = 0.25;             // largest step (1/omega): the tubes' point values need a resolved history
+    double dt_max = 1.0;              // largest step (1/omega, ~1/6 revolution): the tubes' history stays resolved
     std::size_t max_steps = 1000000;  // accepted + rejected steps
     const std::vector<double>* phi0 = nullptr;  // the bed tubes' starting composition (grid.nh), or uniform Phi
 };

@@ -6,8 +6,7 @@
 //
 // Conservation is exact by construction: a step pushes one parcel (what the layer deposited over
 // the step, its quadrature mean) and pops the oldest dt of content; what the layer receives is the
-// popped content's exact mean (thick_evolve.cpp). Point values in between parcels (for the stages
-// of a step) are linear between parcel midpoints: second order in time where the history is smooth.
+// popped content's exact mean (thick_evolve.cpp).
 #pragma once
 
 #include <deque>
@@ -23,14 +22,8 @@ public:
     double mean() const { return content() / tau_; }
     // Sum of duration x composition: alpha in the tube per unit of its volume flux.
     double content() const;
-    // The composition deposited at time (t_now - tau + s), 0 <= s <= tau (s from the oldest end):
-    // linear between the parcels' midpoints, constant before the oldest midpoint, and towards
-    // `newest` (the deposit at t_now) after the newest midpoint.
-    double point(double s, double newest) const;
     // Sum of duration x composition over the oldest s of content (0 <= s <= tau).
     double integral(double s) const;
-    // The extreme compositions of the parcels that overlap the oldest s.
-    void range(double s, double& lo, double& hi) const;
     // One step of dt: the parcel (dt, mean) enters, the oldest dt leaves (a parcel split where needed;
     // for dt > tau what leaves includes the first dt - tau of the new parcel).
     void advance(double dt, double mean);
