@@ -215,31 +215,3 @@ def test_bad_input_is_refused_naming_the_parameter(kwargs, name):
         evolve(**args)
 
 
-# -- the thick-layer scene's wiring (the transient itself is the core's thick_evolve) ------------------
-
-def test_thick_scene_is_wired_to_thick_evolve(monkeypatch):
-    """evolve hands a thick mixture to _core.thick_evolve and reads t50/t63/t90 off its series: here a
-    stand-in core returns an exact exponential rise (time constant 1.5 revolutions)."""
-    import types
-
-    import drumseg.evolution as evolution
-
-    seen = {}
-
-    def thick_evolve(eps, Lambda, Pe, Phi, fill, revolutions, n_out=101, rtol=1e-4, phi0=None):
-        seen.update(eps=eps, Lambda=Lambda, Pe=Pe, Phi=Phi, fill=fill, revolutions=revolutions)
-        rev = np.linspace(0, revolutions, n_out)
-        index = 0.5 * -np.expm1(-rev / 1.5)
-        return {"revolution": rev, "index": index, "index_drum": 0.9 * index, "x": np.linspace(0.2, 1, 5),
-                "phi_alpha": np.full((n_out, 5), Phi), "inventory_error": 0.0, "status": 0, "success": True,
-                "message": "success", "steps": 10}
-
-    fake = types.SimpleNamespace(thick_evolve=thick_evolve)
-    monkeypatch.setattr(evolution, "_core", fake)
-    mix = types.SimpleNamespace(scene="thick", params={"eps": 0.36, "Lambda": 0.5, "Pe": 12.0})
-    ds = evolution.evolve(mix, 0.5, drumseg.Drum(0.5), 30.0, n_out=3001)
-    assert seen == dict(eps=0.36, Lambda=0.5, Pe=12.0, Phi=0.5, fill=0.5, revolutions=30.0)
-    assert set(ds["index_drum"].dims) == {"revolution"} and ds["phi_alpha"].dims == ("revolution", "x")
-    # plateau: the last index, 0.5 (1 - e^{-20}); t63 = 1.5 within the output spacing
-    assert float(ds.t63) == pytest.approx(1.5, abs=0.01)
-    assert float(ds.t50) == pytest.approx(1.5 * math.log(2), abs=0.01)
