@@ -59,13 +59,13 @@ def test_core_refuses_by_name():
         _core.thick_evolve(0.95, 1.0, 5.0, 0.5, 0.5, 1.0)
 
 
-def test_cli_json(tmp_path):
+def test_cli_json(tmp_path, run):
     js = tmp_path / "run.json"
     rc = main(["evolve", "thick", "--eps", "0.3", "--Lambda", "1", "--Pe", "5", "--Phi", "0.5", "--fill", "0.3",
                "--revolutions", "12", "--n-out", "61", "--json", str(js)])
     assert rc == 0
     out = json.loads(js.read_text())
-    ds = drumseg.evolve(MIX, 0.5, drumseg.Drum(0.3), 12.0, n_out=61)
+    ds = run  # the same call through the API
     assert out["scene"] == "thick" and out["index"] == [float(v) for v in ds["index"].values]
     assert out["index_drum"] == [float(v) for v in ds["index_drum"].values]
     assert out["t63"] == float(ds.t63) and out["index_steady"] == float(ds.index_steady)
