@@ -10,13 +10,14 @@
 //   J - area / (gamma dt), L-stable, second order, stiffly accurate), because the layer is stiff
 //   (segregation and diffusion across a thin depth, advection where the layer thins at the ends)
 //   while the approach to the steady state takes revolutions. The step is chosen for the requested
-//   accuracy from the embedded first-order estimate gamma dt (f2 - f1) (RMS over cells <= rtol).
+//   accuracy from the embedded first-order estimate gamma dt (f2 - f1), stiffly filtered
+//   ((area - h J)^-1 area, Hairer & Wanner), RMS over cells <= rtol.
 //   Each stage is a chord Newton on ThickJacobian (the factorisation kept over iterations, stages
 //   and steps while it converges; refactorised when it does not or when dt moved by > 25 %).
 // - Conservation: the layer's change over a step is dt (b1 F1 + b2 F2), F the net interface flux,
 //   and each tube gets exactly b1 dep1 + b2 dep2 of the step and releases exactly the mean of its
-//   oldest dt of content, whose two stage values are chosen with b1 in1 + b2 in2 = that mean; so
-//   layer + tubes + core is constant to rounding (and the Newton residual, iterated below it).
+//   oldest dt of content (both stage values that mean, b1 in1 + b2 in2 = it); the Newton residual's
+//   leftover is put back uniformly, so layer + tubes + core is constant to rounding.
 //   Where a tube is shorter than a step (tau_k < dt) part of what it releases is this step's own
 //   deposit: that part is linear in the stage's deposit and is inside the implicit system.
 #pragma once
