@@ -142,7 +142,7 @@ private:
 class Run {
 public:
     Run(const ThickGrid& g, const ThickParams& p, const ThickEvolveOptions& o, ThickEvolveResult& r)
-        : g_(g), p_(p), o_(o), r_(r), st_(g, p, 0.05 * o.rtol) {
+        : g_(g), p_(p), o_(o), r_(r), st_(g, p, 0.2 * o.rtol) {
         const int n = static_cast<int>(g.cells());
         c_.assign(n, p.Phi);
         for (int k = 0; k < g.nh; ++k)
