@@ -207,3 +207,16 @@ TEST_CASE("thick_evolve: a non-uniform start of mean Phi keeps its inventory and
     CHECK(r.inventory_error <= 1e-13);
     CHECK(max_abs_diff(&r.phi[2 * r.x.size()], r.phi_steady.data(), r.x.size()) <= 1e-6);
 }
+
+TEST_CASE("thick_evolve: a run that cannot finish fails, NaN from then on", "[thick_evolve]") {
+    ThickEvolveOptions o = small_grid(5);
+    o.max_steps = 4;  // far too few for 2 revolutions at rtol 1e-3
+    const ThickEvolveResult r = thick_evolve(0.36, 0.458, 11.4, 0.5, 0.5034, 2.0, o);
+    CHECK(!status_success(r.status));
+    CHECK(r.message.find("max_steps") != std::string::npos);
+    REQUIRE(r.index.size() == 5);
+    CHECK(r.index[0] <= 1e-12);  // the start was recorded
+    for (std::size_t j = 1; j < 5; ++j) CHECK(std::isnan(r.index[j]));
+    for (std::size_t q = r.x.size(); q < r.phi.size(); ++q) CHECK(std::isnan(r.phi[q]));
+    for (double c : r.c) CHECK(std::isnan(c));
+}

@@ -27,7 +27,6 @@ public:
     // One step of dt: the parcel (dt, mean) enters, the oldest dt leaves (a parcel split where needed;
     // for dt > tau what leaves includes the first dt - tau of the new parcel).
     void advance(double dt, double mean);
-    std::size_t parcels() const { return q_.size(); }
 
 private:
     struct Parcel {
