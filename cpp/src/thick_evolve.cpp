@@ -19,8 +19,8 @@ namespace drumseg {
 
 namespace {
 
-// SDIRK2 (Alexander 1977): stages at t + GAMMA dt and t + dt, weights b = (1 - GAMMA, GAMMA); the
-// weights integrate linear functions exactly (b . c = 1/2), which the tubes' stage values rely on.
+// SDIRK2 (Alexander 1977): stages at t + GAMMA dt and t + dt, weights b = (1 - GAMMA, GAMMA), the
+// second stage's value the step's result (stiffly accurate).
 constexpr double GAMMA = 1.0 - M_SQRT1_2;
 
 void check(bool ok, const std::string& what, double value) {
