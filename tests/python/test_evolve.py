@@ -215,3 +215,13 @@ def test_bad_input_is_refused_naming_the_parameter(kwargs, name):
         evolve(**args)
 
 
+def test_a_failed_thin_run_is_a_dataset_that_says_why():
+    """Where the core fails (size at theta 0.5, gamma_c 0.1, fill 0.15: no closure root on the deposition
+    half), evolve returns success 0 with the core's message and NaN, not xarray's size error."""
+    import numpy as np
+
+    ev = drumseg.evolve(drumseg.Mixture.size(theta=0.5, gamma_c=0.1), Phi=0.5, drum=drumseg.Drum(fill=0.15),
+                        revolutions=2)
+    assert ev.attrs["success"] == 0 and ev.attrs["status"] < 0
+    assert "closure has no root" in ev.attrs["message"]
+    assert np.isnan(float(ev.t63)) and np.all(np.isnan(ev["u_deposition"].values))
