@@ -24,6 +24,9 @@ run: install
 	  --plot $(OUT)/dem_fit_thick.png
 	$(PYTHON) -m drumseg evolve percolation --p 4.933 --fill 0.5034 --revolutions 15 $(AGAINST) \
 	  --plot $(OUT)/dem_approach.png --json $(OUT)/dem_approach.json
+	# The thick fit's Lambda, Pe (and its eps, Phi, fill) predict the drum's approach with no further parameter.
+	$(if $(AGAINST),$(PYTHON) -m drumseg evolve thick --from-fit $(OUT)/dem_fit_thick.json --revolutions 15 $(AGAINST) \
+	  --plot $(OUT)/dem_thick_approach.png --json $(OUT)/dem_thick_approach.json)
 
 test: ctest pytest
 
