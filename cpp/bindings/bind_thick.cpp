@@ -55,6 +55,7 @@ py::dict to_dict(const ThickSolution& s) {
     d["areas"] = areas;
     d["inventory_error"] = s.inventory_error;
     d["newton_iterations"] = s.newton_iterations;
+    d["factorizations"] = s.factorizations;
     d["residual"] = s.residual;
     d["nx"] = s.nx;
     d["neta"] = s.neta;

@@ -18,7 +18,7 @@ namespace {
 
 const std::vector<std::string> NAMES = {"index",  "lacey",           "phi_core",          "phi_wall", "index_drum",
                                         "x_min",  "r_core",          "inventory_error",   "newton_iterations",
-                                        "residual"};
+                                        "residual", "factorizations"};
 
 double pick(const ThickSolution& s, ThickOutput o) {
     switch (o) {
@@ -32,6 +32,7 @@ double pick(const ThickSolution& s, ThickOutput o) {
         case ThickOutput::inventory_error: return s.inventory_error;
         case ThickOutput::newton_iterations: return s.newton_iterations;
         case ThickOutput::residual: return s.residual;
+        case ThickOutput::factorizations: return s.factorizations;
     }
     return NAN;
 }

@@ -40,7 +40,13 @@ void ThickJacobian::load(const std::vector<Triplet>& t, const ThickGrid& g, cons
 
 bool ThickJacobian::factorize() {
     lu_.factorize(J_);
-    return lu_.info() == Eigen::Success;
+    if (lu_.info() != Eigen::Success) return false;
+    // J^-1 e_0, the bordered solve's second vector: once per factorisation, not per solve (chord
+    // steps reuse a factorisation for several right-hand sides).
+    Eigen::VectorXd e0 = Eigen::VectorXd::Zero(J_.rows());
+    e0[0] = 1.0;
+    z_ = lu_.solve(e0);
+    return true;
 }
 
 Eigen::VectorXd ThickJacobian::solve(const Eigen::VectorXd& b) const {
@@ -49,9 +55,8 @@ Eigen::VectorXd ThickJacobian::solve(const Eigen::VectorXd& b) const {
 
 bool ThickJacobian::solve_bordered(const Eigen::VectorXd& b, const std::vector<double>& u, Eigen::VectorXd& x) const {
     const int n = static_cast<int>(b.size());
-    Eigen::VectorXd e0 = Eigen::VectorXd::Zero(n);
-    e0[0] = 1.0;
-    const Eigen::VectorXd y = solve(b), z = solve(e0);
+    const Eigen::VectorXd y = solve(b);
+    const Eigen::VectorXd& z = z_;
     double uy = 0.0, uz = 0.0;
     for (int k = 0; k < n; ++k) {
         uy += u[k] * y[k];

@@ -37,6 +37,7 @@ void layer_field(const ThickGrid& g, const ThickField& f, ThickSolution& s) {
     s.x_dep.assign(g.xc.begin() + g.nh, g.xc.end());
     s.c_dep = f.c_dep;
     s.newton_iterations = f.iterations;
+    s.factorizations = f.factorizations;
     s.residual = f.residual;
 }
 

@@ -37,9 +37,9 @@ POINTS = [  # eps, Lambda, Pe, Phi, fill
     # the two grid-convergence estimates sum to 0.00086
     pytest.param((0.36, 2.0, 10.0, 0.5, 0.7), marks=pytest.mark.xfail(
         reason="core vs reference 0.00089 apart at phi(0.4), joint GCI 0.00086 (issue 18, open)")),
-    # issue 18, open: the core's Newton does not converge on one of the three grids at Lambda Pe = 250
-    pytest.param((0.1, 5.0, 50.0, 0.5, 0.5), marks=pytest.mark.xfail(
-        reason="the core's Newton fails (status -20) at Lambda Pe = 250 on a refinement grid (issue 18, open)")),
+    # Lambda Pe = 250: converges on all three grids since Newton's fraction-to-the-boundary rule leaves
+    # cells within rounding of 0 or 1 alone (thick_newton.cpp, BOUND_SLACK)
+    (0.1, 5.0, 50.0, 0.5, 0.5),
     (0.1, 0.5, 20.0, 0.4, 0.7),
     (0.1, 5.0, 5.0, 0.6, 0.3),
     (0.36, 1.0, 6.5, 0.5, 0.503),  # the shared DEM run's geometry

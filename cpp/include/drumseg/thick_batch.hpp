@@ -14,7 +14,7 @@
 namespace drumseg {
 
 enum class ThickOutput { index, lacey, phi_core, phi_wall, index_drum, x_min, r_core, inventory_error,
-                         newton_iterations, residual };
+                         newton_iterations, residual, factorizations };
 
 // "index", ...; throws std::invalid_argument listing the valid names.
 ThickOutput thick_output_from_name(const std::string& name);

@@ -19,7 +19,8 @@ struct ThickNewtonOptions {
 
 struct ThickField {
     int status = 0;
-    int iterations = 0;
+    int iterations = 0;         // steps taken (each a linear solve), all stages together
+    int factorizations = 0;     // LU factorisations among them (the rest reuse one: chord steps)
     double residual = 0.0;      // scaled residual at the returned field
     std::vector<double> c;      // grid.cells(): the layer's field at cell centres
     std::vector<double> c_dep;  // grid.nh: composition deposited into each bed tube (x > 0)
@@ -27,8 +28,11 @@ struct ThickField {
 
 // A workspace for one grid size: the Jacobian's pattern and its symbolic factorisation are made
 // on the first solve and reused by every later solve of the same (nx, neta) (a thread of a batch
-// keeps one). Starts from c = Phi; if that fails (Lambda > 0), from the first-order scheme's solutions
-// along Lambda Pe = 1, 3, 9, ... (see solve). A failure leaves its status (< 0) and the last iterate.
+// keeps one). solve: damped Newton from c = Phi (or from a given start: a neighbour's field in a
+// map); if that fails (Lambda > 0), pseudo-transient continuation from c = Phi, then Newton. A
+// Newton step whose predecessor contracted the residual fast reuses that step's factorisation (a
+// chord step) and is kept only if it contracts fast too. A failure leaves its status (< 0) and the
+// last iterate.
 class ThickNewton {
 public:
     ThickNewton();
@@ -39,9 +43,14 @@ public:
 
 private:
     struct Impl;
-    // Damped Newton from start (the pattern and symbolic factorisation reused).
+    // Damped Newton (with chord steps) from c, at most max_steps steps.
     ThickField newton(const ThickGrid& grid, const ThickParams& params, const ThickNewtonOptions& options,
-                      const std::vector<double>& start);
+                      const std::vector<double>& c, int max_steps);
+    // Lambda Pe from 10 up to params' at fixed Pe, each Newton run from the last solution (c: in,
+    // c = Phi; out, the solution at params), multiplied by up to 3 while that converges, by less
+    // after a failure. false: the factor fell below 1.05. Steps and factorisations add to spent.
+    bool continuation(const ThickGrid& grid, const ThickParams& params, const ThickNewtonOptions& options,
+                      std::vector<double>& c, ThickField& spent);
     std::unique_ptr<Impl> impl_;
 };
 

@@ -37,7 +37,8 @@ struct ThickSolution {
     std::vector<double> x_dep, c_dep;
     double area_layer = NAN, area_bed = NAN, area_core = NAN, area_total = NAN;
     double inventory_error = NAN;
-    int newton_iterations = 0;
+    int newton_iterations = 0;               // steps (linear solves), all stages
+    int factorizations = 0;                  // LU factorisations among them
     double residual = NAN;
     int nx = 0, neta = 0;
 };
