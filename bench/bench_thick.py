@@ -6,7 +6,9 @@
    SciPy way (thick_scipy.ThickScipy: numpy residual, sparse finite-difference Jacobian, spsolve),
    same grid, same tolerance, same case, same run; and their ratio.
 3. A 100 x 100 (Lambda, Pe) map through _core.thick_batch (Lambda in [0.1, 10], Pe in [1, 100],
-   both logarithmic; eps = 0.36, Phi = 0.5, fill = 0.496): wall time and the statuses.
+   both logarithmic; eps = 0.36, Phi = 0.5, fill = 0.496), walked along neighbours (the Pe axis
+   reversed on every other Lambda row, so that thick_batch's chains warm-start each point from the
+   last): wall time, the statuses, Newton steps and LU factorisations per point.
 
     python bench/bench_thick.py [--repeats 21] [--scipy-repeats 3] [--map 100] [--threads 2]
 """
@@ -58,7 +60,8 @@ def main():
     print(f"case eps, Lambda, Pe, Phi, fill = {CASE}, grid {nx}x{neta}, tol 1e-10")
     print(f"| path | median time per steady solve | Newton steps | index |")
     print(f"|---|---|---|---|")
-    print(f"| core (_core.thick_solve) | {t_core * 1e3:.1f} ms ({a.repeats} runs) | {r['newton_iterations']} | "
+    print(f"| core (_core.thick_solve) | {t_core * 1e3:.1f} ms ({a.repeats} runs) | {r['newton_iterations']} "
+          f"({r['factorizations']} factorisations) | "
           f"{r['index']:.8f} |")
     print(f"| SciPy (bench/thick_scipy.py) | {t_scipy * 1e3:.0f} ms ({a.scipy_repeats} runs) | {it} | "
           f"{m.index(dep):.8f} |")
@@ -66,13 +69,17 @@ def main():
 
     n = a.map
     L, P = np.meshgrid(np.logspace(-1, 1, n), np.logspace(0, 2, n), indexing="ij")
+    P[1::2] = P[1::2, ::-1]  # serpentine: consecutive points are neighbours
     cols = [np.full(n * n, CASE[0]), L.ravel(), P.ravel(), np.full(n * n, CASE[3]), np.full(n * n, CASE[4])]
     t = time.perf_counter()
-    out = _core.thick_batch(*cols, outputs=["index"], threads=a.threads)
+    out = _core.thick_batch(*cols, outputs=["index", "newton_iterations", "factorizations"], threads=a.threads)
     wall = time.perf_counter() - t
     st = out["status"]
-    print(f"{n}x{n} (Lambda, Pe) map, threads={a.threads}: {wall:.1f} s, {np.sum(st >= 0)} successes, "
-          f"{np.sum(st < 0)} failures (statuses {sorted(set(st[st < 0].tolist()))})")
+    ok = st >= 0
+    print(f"{n}x{n} (Lambda, Pe) map, threads={a.threads}: {wall:.1f} s, {np.sum(ok)} successes, "
+          f"{np.sum(~ok)} failures (statuses {sorted(set(st[~ok].tolist()))}); per point: mean "
+          f"{np.mean(out['newton_iterations'][ok]):.2f} Newton steps, {np.mean(out['factorizations'][ok]):.2f} "
+          f"factorisations; {2 * wall / (n * n) * 1e3:.1f} ms a point per thread")
 
 
 if __name__ == "__main__":

@@ -18,14 +18,15 @@ import numpy as np
 
 from drumseg import _core
 
-CASES = [  # eps, Lambda, Pe, Phi, fill: the DEM drum's eps and fill (Lambda Pe ~ 6.5), the typical range, fills
+DEM = (0.36, 0.458, 11.4, 0.5, 0.5034)  # the shared DEM drum's fit (docs/fit.md): Lambda Pe = 5.2
+CASES = [  # eps, Lambda, Pe, Phi, fill: the DEM point, Lambda Pe ~ 6.5 and 30, a nearly full drum
+    DEM,
     (0.36, 1.0, 6.5, 0.5, 0.496),
     (0.36, 3.0, 10.0, 0.5, 0.496),
-    (0.15, 1.0, 10.0, 0.5, 0.1),
     (0.5, 1.0, 10.0, 0.5, 0.9),
 ]
-CANDIDATES = [(16, 8), (24, 8), (32, 8), (32, 12), (48, 12), (48, 16), (64, 16), (64, 24)]
-FINE = (192, 64)
+CANDIDATES = [(48, 16), (64, 16), (64, 24), (96, 24), (96, 32), (128, 32), (128, 48)]
+FINE = (256, 96)
 SMOOTH = (0.36, 0.3, 3.0, 0.5, 0.496)
 ORDER_GRIDS = [(24, 8), (48, 16), (96, 32), (192, 64)]
 
@@ -72,12 +73,20 @@ def default_table():
         ref, _ = profile(case, *FINE, x)
         errs = [np.max(np.abs(profile(case, nx, ne, x)[0] - ref)) for nx, ne in CANDIDATES]
         worst = np.maximum(worst, errs)
+        if case == DEM:
+            dem_errs = errs
         print(f"| {case} | " + " | ".join(f"{e:.1e}" for e in errs) + " |", flush=True)
     print("| worst | " + " | ".join(f"{e:.1e}" for e in worst) + " |")
-    ok = [g for g, e in zip(CANDIDATES, worst) if e <= 1e-3]
-    if ok:
-        cheapest = min(ok, key=lambda g: g[0] * g[1])
-        print(f"cheapest within 1e-3 on every case: {cheapest[0]}x{cheapest[1]}")
+    x = labels(DEM, top=0.95)
+    times = [np.median([profile(DEM, nx, ne, x)[1] for _ in range(5)]) * 1e3 for nx, ne in CANDIDATES]
+    print("| ms per solve at the DEM point (median of 5) | " + " | ".join(f"{t:.0f}" for t in times) + " |")
+    for name, errs in (("every case", worst), ("the DEM point", dem_errs)):
+        ok = [g for g, e in zip(CANDIDATES, errs) if e <= 1e-3]
+        if ok:
+            cheapest = min(ok, key=lambda g: g[0] * g[1])
+            print(f"cheapest within 1e-3 on {name}: {cheapest[0]}x{cheapest[1]}")
+        else:
+            print(f"no candidate within 1e-3 on {name}")
 
 
 if __name__ == "__main__":

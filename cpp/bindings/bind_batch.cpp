@@ -4,6 +4,7 @@
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
+#include "interrupts.hpp"
 
 #include <atomic>
 #include <algorithm>
@@ -22,22 +23,12 @@
 
 namespace py = pybind11;
 using namespace drumseg;
+using drumseg_bind::CancelToken;
 using drumseg_bind::Column;
+using drumseg_bind::python_signal_pending;
 
 namespace {
 
-// A flag another Python thread sets to stop a running solve_batch (e.g. a sweep driver
-// whose main thread got KeyboardInterrupt); the workers read it between points.
-struct CancelToken {
-    std::atomic<bool> flag{false};
-};
-
-// Called by solve_batch's waiting thread every 50 ms: Ctrl-C (a pending KeyboardInterrupt
-// or any exception from a Python signal handler) stops the batch. Leaves the Python error set.
-bool python_signal_pending() {
-    py::gil_scoped_acquire gil;
-    return PyErr_CheckSignals() != 0;
-}
 
 
 // The ten parameter columns, each a 1-D array of real numbers of one common length.

@@ -4,7 +4,9 @@
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
+#include "interrupts.hpp"
 
+#include <atomic>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -17,7 +19,9 @@
 
 namespace py = pybind11;
 using namespace drumseg;
+using drumseg_bind::CancelToken;
 using drumseg_bind::Column;
+using drumseg_bind::python_signal_pending;
 using drumseg_bind::to_array;
 
 namespace {
@@ -84,11 +88,6 @@ Column column(py::object obj, const char* name, py::ssize_t& n) {
     return c;
 }
 
-// Called by thick_batch's waiting thread every 50 ms: Ctrl-C stops the batch (as solve_batch).
-bool python_signal_pending() {
-    py::gil_scoped_acquire gil;
-    return PyErr_CheckSignals() != 0;
-}
 
 }  // namespace
 
@@ -123,7 +122,7 @@ void bind_thick(py::module_& m) {
     m.def(
         "thick_batch",
         [](py::object eps, py::object Lambda, py::object Pe, py::object Phi, py::object fill,
-           const std::vector<std::string>& outputs, int nx, int neta, double tol, int threads) {
+           const std::vector<std::string>& outputs, int nx, int neta, double tol, int threads, CancelToken* cancel) {
             py::ssize_t n = -1;
             const Column ce = column(eps, "eps", n), cl = column(Lambda, "Lambda", n), cp = column(Pe, "Pe", n),
                          cf = column(Phi, "Phi", n), cg = column(fill, "fill", n);
@@ -143,6 +142,8 @@ void bind_thick(py::module_& m) {
             py::array_t<int> status(n);
             const ThickColumns P{ce.data(), cl.data(), cp.data(), cf.data(), cg.data(), static_cast<std::size_t>(n)};
             BatchControl control;
+            std::atomic<bool> interrupt_flag{false};
+            control.cancel = cancel ? &cancel->flag : &interrupt_flag;
             bool interrupted = false;
             control.poll = [&interrupted] { return interrupted = python_signal_pending(); };
             {
@@ -157,11 +158,16 @@ void bind_thick(py::module_& m) {
         },
         py::arg("eps"), py::arg("Lambda"), py::arg("Pe"), py::arg("Phi"), py::arg("fill"),
         py::arg("outputs") = std::vector<std::string>{"index"}, py::arg("nx") = 0, py::arg("neta") = 0,
-        py::arg("tol") = 1e-10, py::arg("threads") = 0,
+        py::arg("tol") = 1e-10, py::arg("threads") = 0, py::arg("cancel") = py::none(),
         "Many thick-layer steady states: eps, Lambda, Pe, Phi, fill as equal-length 1-D float64 columns; returns "
         "a dict output name -> array (see thick_output_names()) and 'status' (int32, >= 0 success, NaN outputs "
         "where < 0; a point the model refuses gets status -7). Threaded (threads <= 0: all cores), GIL released; "
-        "Ctrl-C stops it within about 0.1 s plus one point each thread and raises KeyboardInterrupt.");
+        "Ctrl-C stops it within about 0.1 s plus one point each thread and raises KeyboardInterrupt; cancel: a "
+        "CancelToken, once cancelled the batch stops between points and raises Cancelled. Within each run of "
+        "THICK_CHAIN consecutive points (fixed by the index, not by the threads) a point whose eps, Phi, fill "
+        "equal the previous point's and whose Lambda, Pe are within a factor 2 of its starts Newton from that "
+        "point's field (a map walked along neighbours); the same root to the tolerance, and the same numbers "
+        "whatever the thread count.");
     m.def(
         "_thick_residual",
         [](double eps, double Lambda, double Pe, double Phi, double fill, Column c, int nx, int neta) {

@@ -37,6 +37,14 @@ double pick(const ThickSolution& s, ThickOutput o) {
     return NAN;
 }
 
+// Point i may start from point i - 1's field (same chain, see THICK_CHAIN): same eps, Phi and fill,
+// Lambda and Pe within a factor 2 (a map's neighbours; Lambda = 0 is solved directly).
+bool neighbours(const ThickColumns& P, std::size_t i) {
+    auto close = [](double a, double b) { return a > 0.0 && b > 0.0 && a <= 2.0 * b && b <= 2.0 * a; };
+    return P.eps[i] == P.eps[i - 1] && P.Phi[i] == P.Phi[i - 1] && P.fill[i] == P.fill[i - 1] &&
+           close(P.Lambda[i], P.Lambda[i - 1]) && close(P.Pe[i], P.Pe[i - 1]);
+}
+
 }  // namespace
 
 const std::vector<std::string>& thick_output_names() { return NAMES; }
@@ -55,7 +63,7 @@ void thick_batch(const ThickColumns& P, const ThickOptions& options, const std::
     const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
     const std::size_t nthreads =
         std::min<std::size_t>(workers > 0 ? static_cast<std::size_t>(workers) : hw, std::max<std::size_t>(1, P.n));
-    const std::size_t block = 16;
+    const std::size_t block = THICK_CHAIN;  // a thread takes whole chains, so starts do not depend on threads
     std::atomic<std::size_t> next{0};
     std::atomic<bool> own_cancel{false};
     std::atomic<bool>& cancel = control.cancel ? *control.cancel : own_cancel;
@@ -65,17 +73,21 @@ void thick_batch(const ThickColumns& P, const ThickOptions& options, const std::
     auto work = [&] {
         try {
             ThickNewton workspace;  // one per thread: pattern and symbolic factorisation reused
+            std::vector<double> previous;  // the last point's field, if it succeeded
             for (;;) {
                 const std::size_t begin = next.fetch_add(block);
                 if (begin >= P.n || failed.load() || cancel.load()) break;
                 for (std::size_t i = begin; i < std::min(P.n, begin + block) && !cancel.load(); ++i) {
+                    const bool warm = i > begin && !previous.empty() && neighbours(P, i);
                     ThickSolution s;
                     try {
                         s = thick_solve(P.eps[i], P.Lambda[i], P.Pe[i], P.Phi[i], P.fill[i], nullptr, options,
-                                        &workspace);
+                                        &workspace, warm ? &previous : nullptr);
                     } catch (const std::invalid_argument&) {
                         s.status = STATUS_INVALID_INPUT;
                     }
+                    if (status_success(s.status)) previous.swap(s.c);
+                    else previous.clear();
                     status[i] = s.status;
                     for (std::size_t j = 0; j < outputs.size(); ++j)
                         out[j][i] = status_success(s.status) ? pick(s, outputs[j]) : NAN;

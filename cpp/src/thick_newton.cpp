@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "drumseg/status.hpp"
 #include "drumseg/thick_jacobian.hpp"
@@ -93,8 +94,11 @@ struct ThickNewton::Impl {
         ++f.factorizations;
         u = rest;
         jacobian.load(trip, grid);
-        return jacobian.factorize();
+        const bool ok = jacobian.factorize();
+        factorized_grid = ok ? std::make_pair(grid.nx, grid.neta) : std::make_pair(0, 0);
+        return ok;
     }
+    std::pair<int, int> factorized_grid{0, 0};  // the grid of the factorisation in hand, if any
     bool solve() {
         for (Eigen::Index k = 0; k < rhs.size(); ++k) rhs[k] = -R[k];
         return jacobian.solve_bordered(rhs, u, step);
@@ -118,7 +122,7 @@ bool converged(const ThickField& f, const std::vector<double>& R, const std::vec
 }  // namespace
 
 ThickField ThickNewton::newton(const ThickGrid& grid, const ThickParams& params, const ThickNewtonOptions& opt,
-                               const std::vector<double>& c0, int max_steps) {
+                               const std::vector<double>& c0, int max_steps, bool reuse) {
     Impl& w = *impl_;
     const int n = static_cast<int>(grid.cells());
     w.resize(n, grid.nh);
@@ -129,7 +133,9 @@ ThickField ThickNewton::newton(const ThickGrid& grid, const ThickParams& params,
     f.c_dep.assign(grid.nh, params.Phi);
     residual.evaluate(f.c.data(), w.R.data(), f.c_dep.data(), &w.trip, w.rest.data());
     f.residual = scaled_max(w.R, scale);
-    bool chord = false;  // the factorisation in hand is reused for the next step
+    // The factorisation in hand is reused for the next step (a chord step); at the start, the last
+    // solve's, if asked (a neighbour's Jacobian at its root: close to this one's at this start).
+    bool chord = reuse && w.factorized_grid == std::make_pair(grid.nx, grid.neta);
     for (int steps = 0; !converged(f, w.R, scale, opt.tol); ++steps) {
         if (steps >= max_steps || !std::isfinite(f.residual)) {
             f.status = STATUS_THICK_NEWTON;
@@ -199,9 +205,18 @@ bool ThickNewton::continuation(const ThickGrid& grid, const ThickParams& params,
     return true;
 }
 
-ThickField ThickNewton::solve(const ThickGrid& grid, const ThickParams& params, const ThickNewtonOptions& opt) {
+ThickField ThickNewton::solve(const ThickGrid& grid, const ThickParams& params, const ThickNewtonOptions& opt,
+                              const std::vector<double>* start) {
     const std::vector<double> uniform(grid.cells(), params.Phi);
-    ThickField f = newton(grid, params, opt, uniform, std::min(opt.max_iterations, NEWTON_FIRST_STEPS));
+    ThickField f;
+    if (start && start->size() == grid.cells()) {
+        f = newton(grid, params, opt, *start, std::min(opt.max_iterations, NEWTON_RUN_STEPS), true);
+        if (status_success(f.status)) return bounded(f, opt);
+    }
+    const int warm_steps = f.iterations, warm_factorizations = f.factorizations;
+    f = newton(grid, params, opt, uniform, std::min(opt.max_iterations, NEWTON_FIRST_STEPS));
+    f.iterations += warm_steps;
+    f.factorizations += warm_factorizations;
     if (f.status == STATUS_THICK_NEWTON && params.Lambda > 0.0) {
         // Strong segregation (sharp fronts, Lambda Pe = S delta0 / D >~ 30): Newton from c = Phi
         // may not find the root. Continuation in Lambda Pe: first with the first-order scheme
@@ -223,7 +238,10 @@ ThickField ThickNewton::solve(const ThickGrid& grid, const ThickParams& params, 
         f.iterations = spent.iterations;
         f.factorizations = spent.factorizations;
     }
-    if (!status_success(f.status)) return f;
+    return status_success(f.status) ? bounded(f, opt) : f;
+}
+
+ThickField& ThickNewton::bounded(ThickField& f, const ThickNewtonOptions& opt) {
     // Bounds: a converged field outside [0, 1] beyond rounding is no answer.
     const double slack = std::max(1e-12, 100.0 * opt.tol);
     if (!in_bounds(f.c, slack) || !in_bounds(f.c_dep, slack)) {

@@ -58,7 +58,8 @@ void validate_thick(double eps, double Lambda, double Pe, double Phi, double fil
 }
 
 ThickSolution thick_solve(double eps, double Lambda, double Pe, double Phi, double fill,
-                          const std::vector<double>* labels, const ThickOptions& o, ThickNewton* workspace) {
+                          const std::vector<double>* labels, const ThickOptions& o, ThickNewton* workspace,
+                          const std::vector<double>* start) {
     validate_thick(eps, Lambda, Pe, Phi, fill, o);
     const ThickGeometry geo = make_thick_geometry(eps, fill);
     if (labels)
@@ -80,7 +81,7 @@ ThickSolution thick_solve(double eps, double Lambda, double Pe, double Phi, doub
     ThickNewton own;
     ThickNewton& newton = workspace ? *workspace : own;
     const ThickParams p{Lambda, Pe, Phi};
-    const ThickField f = newton.solve(grid, p, ThickNewtonOptions{o.tol, o.max_iterations});
+    const ThickField f = newton.solve(grid, p, ThickNewtonOptions{o.tol, o.max_iterations}, start);
     layer_field(grid, f, s);
     int status = f.status;
     if (status_success(status)) status = thick_outputs(grid, p, f, labels, o.tol, s);

@@ -89,3 +89,52 @@ def test_batch_equals_single_solves_whatever_the_threads():
         _core.thick_batch(**cols, outputs=["nope"])
     with pytest.raises(ValueError, match="same length"):
         _core.thick_batch(cols["eps"][:3], cols["Lambda"], cols["Pe"], cols["Phi"], cols["fill"])
+
+
+def _serpentine_map(n_lambda, n_pe, eps=0.36, Phi=0.5, fill=0.496):
+    """A (Lambda, Pe) map walked along neighbours (every other row reversed), as columns."""
+    L, P = np.meshgrid(np.logspace(-0.5, 0.7, n_lambda), np.logspace(0.3, 1.6, n_pe), indexing="ij")
+    P[1::2] = P[1::2, ::-1]
+    n = L.size
+    return dict(eps=np.full(n, eps), Lambda=L.ravel(), Pe=P.ravel(), Phi=np.full(n, Phi), fill=np.full(n, fill))
+
+
+def test_batch_warm_starts_give_the_cold_roots_whatever_the_threads():
+    """Neighbours in a chain start from the previous point's field (thick_batch.hpp): the same numbers
+    for 1 and 2 threads, each point within the solve's tolerance of thick_solve from c = Phi (Lambda Pe
+    up to 200 here: the continuation's range), and fewer Newton steps than the cold solves took."""
+    cols = _serpentine_map(5, 8)
+    outs = ["index", "phi_wall", "index_drum", "newton_iterations"]
+    one = _core.thick_batch(**cols, outputs=outs, threads=1, **GRID)
+    two = _core.thick_batch(**cols, outputs=outs, threads=2, **GRID)
+    for name in outs + ["status"]:
+        np.testing.assert_array_equal(one[name], two[name])
+    assert np.all(one["status"] >= 0)
+    cold_steps = 0
+    for i in range(len(cols["eps"])):
+        r = _core.thick_solve(*(cols[k][i] for k in ["eps", "Lambda", "Pe", "Phi", "fill"]), **GRID)
+        assert r["success"]
+        cold_steps += r["newton_iterations"]
+        for name in ("index", "phi_wall", "index_drum"):
+            assert abs(r[name] - one[name][i]) < 1e-8, (i, name, r[name], one[name][i])
+    assert one["newton_iterations"].sum() < 0.7 * cold_steps
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_batch_cancel_token_from_another_thread(threads):
+    import threading
+    import time
+
+    cols = _serpentine_map(40, 50)  # 2000 points: tens of seconds
+    token = _core.CancelToken()
+    timer = threading.Timer(0.2, token.cancel)
+    timer.start()
+    t0 = time.perf_counter()
+    with pytest.raises(_core.Cancelled):
+        _core.thick_batch(**cols, threads=threads, cancel=token, **GRID)
+    timer.join()
+    assert time.perf_counter() - t0 < 5.0
+    pre = _core.CancelToken()
+    pre.cancel()
+    with pytest.raises(_core.Cancelled):
+        _core.thick_batch(**_serpentine_map(2, 2), cancel=pre, **GRID)

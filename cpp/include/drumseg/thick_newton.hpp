@@ -39,16 +39,22 @@ public:
     ~ThickNewton();
     ThickNewton(const ThickNewton&) = delete;
     ThickNewton& operator=(const ThickNewton&) = delete;
-    ThickField solve(const ThickGrid& grid, const ThickParams& params, const ThickNewtonOptions& options);
+    // start (grid.cells() values, or null): a first Newton run from it (a neighbour's field), its first
+    // steps chord steps with the factorisation the last solve left (a neighbour's); if that fails, the path from c = Phi as without it, so a start changes where Newton begins, not the root.
+    ThickField solve(const ThickGrid& grid, const ThickParams& params, const ThickNewtonOptions& options,
+                     const std::vector<double>* start = nullptr);
 
 private:
     struct Impl;
-    // Damped Newton (with chord steps) from c, at most max_steps steps.
+    // Damped Newton (with chord steps) from c, at most max_steps steps; reuse: the first step a chord
+    // step with the factorisation left by the last call (if on this grid).
     ThickField newton(const ThickGrid& grid, const ThickParams& params, const ThickNewtonOptions& options,
-                      const std::vector<double>& c, int max_steps);
+                      const std::vector<double>& c, int max_steps, bool reuse = false);
     // Lambda Pe from 10 up to params' at fixed Pe, each Newton run from the last solution (c: in,
     // c = Phi; out, the solution at params), multiplied by up to 3 while that converges, by less
     // after a failure. false: the factor fell below 1.05. Steps and factorisations add to spent.
+    // A converged f checked inside [0, 1] beyond rounding (else STATUS_THICK_BOUNDS) and clamped to it.
+    static ThickField& bounded(ThickField& f, const ThickNewtonOptions& options);
     bool continuation(const ThickGrid& grid, const ThickParams& params, const ThickNewtonOptions& options,
                       std::vector<double>& c, ThickField& spent);
     std::unique_ptr<Impl> impl_;

@@ -50,9 +50,10 @@ void validate_thick(double eps, double Lambda, double Pe, double Phi, double fil
 
 // One steady solve. labels: the bed labels to report at (each finite, in [x_min, 1]; checked, refused
 // with std::invalid_argument), or null for the grid's bed circles. workspace: reused between calls of
-// the same grid size (a batch thread's), or null. A failure (status < 0) has NaN outputs.
+// the same grid size (a batch thread's), or null. start: a field on the same grid (a neighbouring
+// point's c) for Newton to begin from, or null (ThickNewton::solve). A failure (status < 0) has NaN outputs.
 ThickSolution thick_solve(double eps, double Lambda, double Pe, double Phi, double fill,
                           const std::vector<double>* labels, const ThickOptions& options,
-                          ThickNewton* workspace = nullptr);
+                          ThickNewton* workspace = nullptr, const std::vector<double>* start = nullptr);
 
 }  // namespace drumseg
