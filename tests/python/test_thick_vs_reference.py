@@ -134,7 +134,11 @@ def test_core_eps_to_zero_is_first_order(core, fill):
 
 
 @pytest.mark.xfail(reason="the core's Newton does not converge at Lambda Pe = 4000 on 80 x 20 (status -20, "
-                          "returned as a failure, never a number): issue 18, open")
+                          "returned as a failure, never a number): the continuation in Lambda Pe gets to ~1800-2200, "
+                          "where Newton stalls at a scaled residual ~6e-9 (> tol 1e-10): cells at c ~ 1e-34 whose "
+                          "zero-flux boundary values have derivatives ~exp(S delta h / 2D) ~ 1e40; pseudo-transient "
+                          "continuation and Newton in logit(c) were tried and did no better (bench/README_thick.md). "
+                          "Issue 18, open")
 @pytest.mark.parametrize("fill, eps", [(0.5, 0.1), (0.3, 0.1), (0.7, 0.36)])
 def test_core_sorted_limit_front(core, fill, eps):
     """Lambda Pe = 4000: the deposit steps from alpha to beta at the sorted state's split x_s

@@ -2,7 +2,7 @@
 // columns of scalar outputs out, a pool of threads over points, each thread with its own
 // ThickNewton workspace (the Jacobian's pattern and symbolic factorisation made once per thread).
 // Every point is solved the same way whatever the thread count: the points fall into chains of
-// THICK_CHAIN consecutive indices (0-31, 32-63, ...), a thread solves a whole chain in order, and
+// THICK_CHAIN consecutive indices (0-127, 128-255, ...), a thread solves a whole chain in order, and
 // within a chain a point that neighbours the previous one (same eps, Phi, fill; Lambda and Pe
 // within a factor 2) starts Newton from that point's field. The root is the same as from c = Phi
 // (to the tolerance; if the warm run fails the point is solved from c = Phi), at a fraction of the
@@ -26,7 +26,7 @@ enum class ThickOutput { index, lacey, phi_core, phi_wall, index_drum, x_min, r_
 ThickOutput thick_output_from_name(const std::string& name);
 const std::vector<std::string>& thick_output_names();
 
-constexpr std::size_t THICK_CHAIN = 32;
+constexpr std::size_t THICK_CHAIN = 128;  // a cold start (and its continuation) per 128 points; the last chain idles one thread for <~3 s
 
 struct ThickColumns {
     const double *eps, *Lambda, *Pe, *Phi, *fill;

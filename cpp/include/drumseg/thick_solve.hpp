@@ -11,9 +11,11 @@
 
 namespace drumseg {
 
-// The default grid: a speed choice, within ~5e-3 of a 192 x 64 grid's bed profile at the DEM drum's
-// Lambda Pe ~ 6.5 but NOT within 1e-3 where the bed is strongly segregated (a front along x whose
-// position converges slowly: docs/methods.md, "The thick layer", bench/thick_convergence.py).
+// The default grid: a speed choice, within 2.2e-3 of a 256 x 96 grid's bed profile at the DEM point
+// (Lambda 0.458, Pe 11.4) but NOT within 1e-3; the cheapest grid that is, 96 x 24, costs 5x as much
+// per solve, and where the bed is strongly segregated (Lambda Pe = 30) no grid up to 128 x 48 is
+// (a front along x whose position converges slowly): docs/methods.md, "The thick layer",
+// bench/thick_convergence.py.
 constexpr int THICK_DEFAULT_NX = 48;
 constexpr int THICK_DEFAULT_NETA = 16;
 // Bed labels this close outside [x_min, 1] are rounding, taken at the end they belong to.
