@@ -40,13 +40,8 @@ void ThickJacobian::load(const std::vector<Triplet>& t, const ThickGrid& g, cons
 
 bool ThickJacobian::factorize() {
     lu_.factorize(J_);
-    if (lu_.info() != Eigen::Success) return false;
-    // J^-1 e_0, the bordered solve's second vector: once per factorisation, not per solve (chord
-    // steps reuse a factorisation for several right-hand sides).
-    Eigen::VectorXd e0 = Eigen::VectorXd::Zero(J_.rows());
-    e0[0] = 1.0;
-    z_ = lu_.solve(e0);
-    return true;
+    z_valid_ = false;
+    return lu_.info() == Eigen::Success;
 }
 
 Eigen::VectorXd ThickJacobian::solve(const Eigen::VectorXd& b) const {
@@ -55,6 +50,12 @@ Eigen::VectorXd ThickJacobian::solve(const Eigen::VectorXd& b) const {
 
 bool ThickJacobian::solve_bordered(const Eigen::VectorXd& b, const std::vector<double>& u, Eigen::VectorXd& x) const {
     const int n = static_cast<int>(b.size());
+    if (!z_valid_) {  // J^-1 e_0: once per factorisation (chord steps solve several right-hand sides)
+        Eigen::VectorXd e0 = Eigen::VectorXd::Zero(n);
+        e0[0] = 1.0;
+        z_ = solve(e0);
+        z_valid_ = true;
+    }
     const Eigen::VectorXd y = solve(b);
     const Eigen::VectorXd& z = z_;
     double uy = 0.0, uz = 0.0;

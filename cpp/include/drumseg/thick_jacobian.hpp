@@ -46,7 +46,8 @@ private:
     std::vector<int> position_;  // triplet t -> its slot in J_.valuePtr() (duplicates share one)
     std::vector<int> diagonal_;  // cell k -> the slot of its diagonal entry
     Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> lu_;
-    Eigen::VectorXd z_;          // J^-1 e_0 at the current factorisation (solve_bordered)
+    mutable Eigen::VectorXd z_;  // J^-1 e_0 at the current factorisation, made by the first solve_bordered
+    mutable bool z_valid_ = false;
     void make_pattern(const std::vector<Triplet>& triplets, const ThickGrid& grid);
 };
 
