@@ -40,6 +40,7 @@ void ThickJacobian::load(const std::vector<Triplet>& t, const ThickGrid& g, cons
 
 bool ThickJacobian::factorize() {
     lu_.factorize(J_);
+    z_valid_ = false;
     return lu_.info() == Eigen::Success;
 }
 
@@ -49,9 +50,14 @@ Eigen::VectorXd ThickJacobian::solve(const Eigen::VectorXd& b) const {
 
 bool ThickJacobian::solve_bordered(const Eigen::VectorXd& b, const std::vector<double>& u, Eigen::VectorXd& x) const {
     const int n = static_cast<int>(b.size());
-    Eigen::VectorXd e0 = Eigen::VectorXd::Zero(n);
-    e0[0] = 1.0;
-    const Eigen::VectorXd y = solve(b), z = solve(e0);
+    if (!z_valid_) {  // J^-1 e_0: once per factorisation (chord steps solve several right-hand sides)
+        Eigen::VectorXd e0 = Eigen::VectorXd::Zero(n);
+        e0[0] = 1.0;
+        z_ = solve(e0);
+        z_valid_ = true;
+    }
+    const Eigen::VectorXd y = solve(b);
+    const Eigen::VectorXd& z = z_;
     double uy = 0.0, uz = 0.0;
     for (int k = 0; k < n; ++k) {
         uy += u[k] * y[k];

@@ -11,9 +11,11 @@
 
 namespace drumseg {
 
-// The default grid: a speed choice, within ~5e-3 of a 192 x 64 grid's bed profile at the DEM drum's
-// Lambda Pe ~ 6.5 but NOT within 1e-3 where the bed is strongly segregated (a front along x whose
-// position converges slowly: docs/methods.md, "The thick layer", bench/thick_convergence.py).
+// The default grid: a speed choice, within 2.2e-3 of a 256 x 96 grid's bed profile at the DEM point
+// (Lambda 0.458, Pe 11.4) but NOT within 1e-3; the cheapest grid that is, 96 x 24, costs 5x as much
+// per solve, and where the bed is strongly segregated (Lambda Pe = 30) no grid up to 128 x 48 is
+// (a front along x whose position converges slowly): docs/methods.md, "The thick layer",
+// bench/thick_convergence.py.
 constexpr int THICK_DEFAULT_NX = 48;
 constexpr int THICK_DEFAULT_NETA = 16;
 // Bed labels this close outside [x_min, 1] are rounding, taken at the end they belong to.
@@ -37,7 +39,8 @@ struct ThickSolution {
     std::vector<double> x_dep, c_dep;
     double area_layer = NAN, area_bed = NAN, area_core = NAN, area_total = NAN;
     double inventory_error = NAN;
-    int newton_iterations = 0;
+    int newton_iterations = 0;               // steps (linear solves), all stages
+    int factorizations = 0;                  // LU factorisations among them
     double residual = NAN;
     int nx = 0, neta = 0;
 };
@@ -49,9 +52,10 @@ void validate_thick(double eps, double Lambda, double Pe, double Phi, double fil
 
 // One steady solve. labels: the bed labels to report at (each finite, in [x_min, 1]; checked, refused
 // with std::invalid_argument), or null for the grid's bed circles. workspace: reused between calls of
-// the same grid size (a batch thread's), or null. A failure (status < 0) has NaN outputs.
+// the same grid size (a batch thread's), or null. start: a field on the same grid (a neighbouring
+// point's c) for Newton to begin from, or null (ThickNewton::solve). A failure (status < 0) has NaN outputs.
 ThickSolution thick_solve(double eps, double Lambda, double Pe, double Phi, double fill,
                           const std::vector<double>* labels, const ThickOptions& options,
-                          ThickNewton* workspace = nullptr);
+                          ThickNewton* workspace = nullptr, const std::vector<double>* start = nullptr);
 
 }  // namespace drumseg
