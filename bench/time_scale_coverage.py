@@ -9,24 +9,18 @@ test_measure_clock.py: 301 snapshots 1/20 revolution apart, sd 0.02, rho 0.5); t
 """
 
 import argparse
-import math
 import os
 import time
 
 import numpy as np
 
+from drumseg.measurement.synthetic import ar1_noise as ar1
 from drumseg.measurement.clock import time_scale
 
 T, T_MODEL, I0, I_INF = 2.0, 0.3, 0.1, 0.6
 REV = np.arange(301) / 20.0
 
 
-def ar1(rng, n, sd, rho):
-    e = np.empty(n)
-    e[0] = rng.normal(0, sd)
-    for k in range(1, n):
-        e[k] = rho * e[k - 1] + rng.normal(0, sd * math.sqrt(1 - rho ** 2))
-    return e
 
 
 def main():

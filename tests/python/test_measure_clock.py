@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 
+from drumseg.measurement.synthetic import ar1_noise as ar1
 from drumseg.measurement.clock import FRACTIONS, clock, rise_times
 
 T, I0, I_INF = 2.0, 0.1, 0.6
@@ -19,12 +20,6 @@ def truth(t):
     return I0 + (I_INF - I0) * -np.expm1(-t / T)
 
 
-def ar1(rng, n, sd, rho):
-    e = np.empty(n)
-    e[0] = rng.normal(0, sd)
-    for k in range(1, n):
-        e[k] = rho * e[k - 1] + rng.normal(0, sd * math.sqrt(1 - rho ** 2))
-    return e
 
 
 def test_rise_times_of_an_exact_exponential():

@@ -129,6 +129,21 @@ def _series_from(data, revolution):
     return t[keep], y[keep]
 
 
+def _window_and_resamples(t, steady_from, n_boot):
+    """The plateau's snapshots (t >= steady_from, checked to leave a rise and a plateau) and n_boot, checked."""
+    steady = t >= steady_from
+    if steady.sum() < 3 or (~steady).sum() < 2:
+        raise ValueError(f"steady_from must leave >= 2 snapshots of rise and >= 3 of plateau, got {steady_from!r}")
+    if not (isinstance(n_boot, (int, np.integer)) and n_boot >= 10):
+        raise ValueError(f"n_boot must be an integer >= 10, got {n_boot!r}")
+    return steady, int(n_boot)
+
+
+def _blocks(rng, starts, block, n):
+    """n indices into the plateau's residuals: blocks of ``block`` consecutive ones from random starts."""
+    return np.concatenate([np.arange(s, s + block) for s in rng.choice(starts, n // block + 1)])[:n]
+
+
 def _read(t, y, steady, increasing):
     """Start, plateau and the three times of one series."""
     plateau = float(np.mean(y[steady]))
@@ -157,12 +172,7 @@ def clock(data, revolution: Optional[Sequence[float]] = None, *, steady_from: fl
         Seed of the bootstrap (reproducible errors).
     """
     t, y = _series_from(data, revolution)
-    steady = t >= steady_from
-    if steady.sum() < 3 or (~steady).sum() < 2:
-        raise ValueError(f"steady_from must leave >= 2 snapshots of rise and >= 3 of plateau, got {steady_from!r}")
-    n_boot = int(n_boot)
-    if n_boot < 10:
-        raise ValueError(f"n_boot must be an integer >= 10, got {n_boot!r}")
+    steady, n_boot = _window_and_resamples(t, steady_from, n_boot)
     increasing = float(np.mean(y[steady])) >= y[0]
     plateau, times = _read(t, y, steady, increasing)
     per_rev = 1.0 / float(np.median(np.diff(t)))
@@ -180,7 +190,7 @@ def clock(data, revolution: Optional[Sequence[float]] = None, *, steady_from: fl
     plateaus = np.empty(n_boot)
     starts = np.arange(pool.size - block + 1)
     for b in range(n_boot):
-        idx = np.concatenate([np.arange(s, s + block) for s in rng.choice(starts, y.size // block + 1)])[:y.size]
+        idx = _blocks(rng, starts, block, y.size)
         yb = fit + pool[idx]
         plateaus[b], tb = _read(t, yb, steady, increasing)
         samples[b] = [tb["t50"], tb["t63"], tb["t90"]]
@@ -267,12 +277,7 @@ def time_scale(data, revolution_model, index_model, revolution: Optional[Sequenc
     """
     t, y = _series_from(data, revolution)
     model = _normalised_model(revolution_model, index_model)
-    steady = t >= steady_from
-    if steady.sum() < 3 or (~steady).sum() < 2:
-        raise ValueError(f"steady_from must leave >= 2 snapshots of rise and >= 3 of plateau, got {steady_from!r}")
-    n_boot = int(n_boot)
-    if n_boot < 10:
-        raise ValueError(f"n_boot must be an integer >= 10, got {n_boot!r}")
+    steady, n_boot = _window_and_resamples(t, steady_from, n_boot)
     if not (len(bounds) == 2 and 0 < bounds[0] < bounds[1] < math.inf):
         raise ValueError(f"bounds must be (low, high) with 0 < low < high, got {bounds!r}")
     z = _normalise(y, steady)
@@ -289,7 +294,7 @@ def time_scale(data, revolution_model, index_model, revolution: Optional[Sequenc
     near = (max(bounds[0], k / 4.0), min(bounds[1], k * 4.0))  # the resamples' k lie near the fit's
     ks = np.empty(n_boot)
     for i in range(n_boot):
-        idx = np.concatenate([np.arange(s, s + block) for s in rng.choice(starts, y.size // block + 1)])[:y.size]
+        idx = _blocks(rng, starts, block, y.size)
         ks[i] = _best_k(t, _normalise(fitted + pool[idx], steady), model, near, scan=25)[0]
     return TimeScaleResult(k=k, k_err=float(np.std(ks, ddof=1)), chi2=cost / noise ** 2, ndf=int(t.size - 1),
                            noise=noise, n_boot=n_boot, block=block)

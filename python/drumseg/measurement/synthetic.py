@@ -26,7 +26,7 @@ import numpy as np
 
 from .snapshots import Snapshot, Snapshots
 
-__all__ = ["sample_drum", "fill_to_offset", "alpha_probability", "solids_acceptance", "model_profile"]
+__all__ = ["sample_drum", "fill_to_offset", "alpha_probability", "solids_acceptance", "model_profile", "ar1_noise"]
 
 
 def fill_to_offset(fill: float, drum_radius: float) -> float:
@@ -234,3 +234,13 @@ def model_profile(mixture, Phi: float, fill: float, points: int = 4001) -> Calla
     xs = np.r_[x, 1.0]
     ps = np.r_[phi, phi[-1] + (phi[-1] - phi[-2]) * (1.0 - x[-1]) / (x[-1] - x[-2])]
     return lambda v: np.interp(np.asarray(v, dtype=np.float64), xs, ps)
+
+
+def ar1_noise(rng: np.random.Generator, n: int, sd: float, rho: float) -> np.ndarray:
+    """n values of stationary AR(1) noise (standard deviation sd, correlation rho from one value to the next):
+    the snapshot-to-snapshot noise of a DEM's index series, for testing the clock's errors."""
+    e = np.empty(n)
+    e[0] = rng.normal(0, sd)
+    for k in range(1, n):
+        e[k] = rho * e[k - 1] + rng.normal(0, sd * math.sqrt(1 - rho ** 2))
+    return e
