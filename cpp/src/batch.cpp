@@ -15,6 +15,7 @@
 #include "drumseg/fill_interpolant.hpp"
 #include "drumseg/phi_interpolant.hpp"
 #include "drumseg/status.hpp"
+#include "drumseg/thread_pool.hpp"
 #include "drumseg/variance_table.hpp"
 
 namespace drumseg {
@@ -210,57 +211,6 @@ private:
     std::vector<double> x_;
 };
 
-// Runs work() on nthreads threads (on the calling one when it is alone and nothing is polled),
-// the calling thread waiting in slices of control.poll_seconds so that control.poll can ask for
-// a stop (then `cancel` is set). Returns whether the poll asked for the stop.
-bool run_pool(std::size_t nthreads, const std::function<void()>& work, std::atomic<bool>& failed,
-              std::atomic<bool>& cancel, const BatchControl& control) {
-    if (nthreads == 1 && !control.poll) {
-        work();
-        return false;
-    }
-    bool polled_stop = false;
-    std::mutex done_mutex;
-    std::condition_variable done_cv;
-    std::size_t running = 0;
-    std::vector<std::thread> pool;
-    auto join_all = [&] {
-        for (auto& t : pool) t.join();
-    };
-    try {
-        for (std::size_t k = 0; k < nthreads; ++k) {
-            {
-                std::lock_guard<std::mutex> lock(done_mutex);
-                ++running;
-            }
-            pool.emplace_back([&] {
-                work();
-                std::lock_guard<std::mutex> lock(done_mutex);
-                --running;
-                done_cv.notify_all();
-            });
-        }
-    } catch (...) {  // a thread could not start: stop the others, then report it
-        failed.store(true);
-        join_all();
-        throw;
-    }
-    const auto slice = std::chrono::duration<double>(control.poll_seconds);
-    std::unique_lock<std::mutex> lock(done_mutex);
-    while (running > 0) {
-        done_cv.wait_for(lock, slice, [&] { return running == 0; });
-        if (running == 0 || !control.poll || polled_stop) continue;
-        lock.unlock();
-        if (control.poll()) {
-            polled_stop = true;
-            cancel.store(true);
-        }
-        lock.lock();
-    }
-    lock.unlock();
-    join_all();
-    return polled_stop;
-}
 
 }  // namespace
 

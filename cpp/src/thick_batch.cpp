@@ -2,15 +2,14 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <exception>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
 
 #include "drumseg/status.hpp"
+#include "drumseg/thread_pool.hpp"
 
 namespace drumseg {
 
@@ -103,46 +102,7 @@ void thick_batch(const ThickColumns& P, const ThickOptions& options, const std::
         status[i] = STATUS_INVALID_INPUT;
         for (std::size_t j = 0; j < outputs.size(); ++j) out[j][i] = NAN;
     }
-    bool polled_stop = false;
-    if (nthreads == 1 && !control.poll) {
-        work();
-    } else {
-        std::mutex done_mutex;
-        std::condition_variable done_cv;
-        std::size_t running = nthreads;
-        std::vector<std::thread> pool;
-        try {
-            for (std::size_t k = 0; k < nthreads; ++k)
-                pool.emplace_back([&] {
-                    work();
-                    std::lock_guard<std::mutex> lock(done_mutex);
-                    --running;
-                    done_cv.notify_all();
-                });
-        } catch (...) {  // a thread could not start: stop the others, then report it
-            failed.store(true);
-            {
-                std::lock_guard<std::mutex> lock(done_mutex);
-                running -= nthreads - pool.size();
-            }
-            for (auto& t : pool) t.join();
-            throw;
-        }
-        std::unique_lock<std::mutex> lock(done_mutex);
-        while (running > 0) {
-            done_cv.wait_for(lock, std::chrono::duration<double>(control.poll_seconds), [&] { return running == 0; });
-            if (running == 0 || !control.poll || polled_stop) continue;
-            lock.unlock();
-            if (control.poll()) {
-                polled_stop = true;
-                cancel.store(true);
-            }
-            lock.lock();
-        }
-        lock.unlock();
-        for (auto& t : pool) t.join();
-    }
-    if (polled_stop) return;
+    if (run_pool(nthreads, work, failed, cancel, control)) return;
     if (failure) std::rethrow_exception(failure);
     if (cancel.load()) throw Cancelled();
 }

@@ -294,7 +294,6 @@ private:
     }
 
     void accept(double step) {
-        const int n = static_cast<int>(g_.cells());
         for (int k = 0; k < g_.nh; ++k) tubes_[k].advance(step, (1.0 - GAMMA) * dep1_[k] + GAMMA * dep2_[k]);
         c_.swap(c2_);
         st_.deposits(c_, dep_);
