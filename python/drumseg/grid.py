@@ -88,7 +88,7 @@ def scene_outputs(sc: Scene) -> Tuple[str, ...]:
     if sc.thick:
         from .thick import OUTPUTS as THICK_OUTPUTS
 
-        return THICK_OUTPUTS
+        return THICK_OUTPUTS + EVOLVE_OUTPUTS
     return OUTPUTS + EVOLVE_OUTPUTS
 
 

@@ -114,13 +114,39 @@ def _evolve_chunk(grid: Grid, start: int, stop: int, workers: int, cancel) -> Di
 
 
 def _thick_chunk(grid: Grid, start: int, stop: int, workers: int) -> Dict[str, np.ndarray]:
-    """A chunk of a thick-layer map: the scene's own columns to ``_core.thick_batch``."""
+    """A chunk of a thick-layer map: the scene's own columns to ``_core.thick_batch``; t50, t63, t90 from
+    ``drumseg.evolve`` point by point (its thick default tolerance, 1e-3 a step: seconds a point)."""
     sc = scene_spec(grid.scene)
     cols = grid.core_columns(start, stop)
-    r = _core.thick_batch(*(cols[k] for k in sc.columns), outputs=list(grid.outputs), tol=min(grid.rtol, 1e-8),
+    steady = [o for o in grid.outputs if o not in grid.evolve_outputs] or ["index"]
+    r = _core.thick_batch(*(cols[k] for k in sc.columns), outputs=steady, tol=min(grid.rtol, 1e-8),
                           threads=int(workers))
+    if grid.evolve_outputs:
+        r.update(_thick_rise_times(grid, cols, sc, r))
     r["start"] = start
     return r
+
+
+def _thick_rise_times(grid: Grid, cols, sc, r) -> Dict[str, np.ndarray]:
+    """t50, t63, t90 of each point's thick transient (drumseg.evolve); a failed transient fails the point."""
+    from .evolution import evolve
+    from .scenes import Drum
+
+    n = len(r["status"])
+    times = {o: np.full(n, np.nan) for o in grid.evolve_outputs}
+    status = np.asarray(r["status"], dtype=np.int32).copy()
+    for i in range(n):
+        if status[i] < 0:
+            continue
+        mixture = sc.mixture(**{k: float(cols[k][i]) for k in ("eps", "Lambda", "Pe")})
+        ev = evolve(mixture, float(cols["Phi"][i]), Drum(float(cols["fill"][i])), grid.revolutions)
+        if not ev.attrs["success"]:
+            status[i] = int(ev.attrs["status"])
+            continue
+        for o in grid.evolve_outputs:
+            times[o][i] = float(ev[o])
+    r["status"] = status
+    return times
 
 
 def _chunk_form(grid: Grid, start: int, stop: int, out) -> Dict[str, object]:

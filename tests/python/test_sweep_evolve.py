@@ -36,3 +36,18 @@ def test_map_equals_evolve_at_another_fill():
 def test_revolutions_is_checked():
     with pytest.raises(ValueError, match="revolutions"):
         drumseg.sweep("surface", s=2.0, outputs=("t63",), revolutions=-1.0, progress=False)
+
+
+def test_thick_map_of_rise_times_equals_evolve():
+    """sweep('thick', outputs=('t63', ...)): each point's rise times are drumseg.evolve's, the steady index
+    beside them thick_solve's; slower segregation (smaller Lambda at the same Pe) takes longer."""
+    lams = [1.0, 0.3]
+    ds = drumseg.sweep("thick", eps=0.3, Lambda=lams, Pe=3.0, fill=0.5, outputs=("index", "t63", "t90"),
+                       revolutions=4.0, progress=False)
+    assert np.all(ds.status.values >= 0)
+    for i, lam in enumerate(lams):
+        mix = drumseg.Mixture.thick(eps=0.3, Lambda=lam, Pe=3.0)
+        ev = drumseg.evolve(mix, Phi=0.5, drum=drumseg.Drum(0.5), revolutions=4.0)
+        assert ds.t63.values[i] == float(ev.t63) and ds.t90.values[i] == float(ev.t90)
+        assert ds.index.values[i] == pytest.approx(drumseg.solve(mix, 0.5).index, abs=1e-9)
+    assert ds.t63.values[1] > ds.t63.values[0]
